@@ -1,0 +1,144 @@
+"""Harmonic coefficients ``a_n``, ``b_n`` of the steady-state output, derived with SymPy.
+
+Normalization of DESIGN.md: ``a_n = (1/pi) int_0^{2pi} u(tau) cos(n tau) dtau`` (likewise
+``b_n``), ``N_n = (b_n + 1j*a_n)/e_hat`` (eq. ``Df`` for ``n = 1``).
+
+Two derivations, shown equal in ``tests/test_symbolic.py``:
+
+* :func:`coefficients_direct`: the four-interval output of eq. ``eq.Fr HIGS TD``
+  integrated over the full period, as the paper does (``eq:anbn``, ``a1b1``);
+* :func:`coefficients_reduced`: by half-wave symmetry and ``u = u_G + h`` on
+  ``[0, gamma)``, ``c_n = [n = 1]*(0, k_h*e_hat) + (2/pi) int_0^gamma h(tau) w_n(tau)``, which
+  expands into the elementary integrals ``sigma(k) = int_0^gamma cos(k tau)`` and
+  ``kappa(k) = int_0^gamma sin(k tau)`` for ``k = n-1, n, n+1``. This is the form the
+  numerical kernel in :mod:`higsym.harmonics` evaluates.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import sympy as sp
+from sympy.simplify.fu import TR8
+
+from .model import gain_output, integrator_minus_gain, steady_state_output
+from .symbols import K, P, Q, alpha, e_hat, gamma, k_h, m, n, omega, omega_h, phi, tau
+
+#: elementary integrals over ``[0, gamma]``: ``sigma(k) = sin(k*gamma)/k``, ``kappa(k) = (1 - cos(k*gamma))/k``
+sigma = sp.Function("sigma")
+kappa = sp.Function("kappa")
+
+
+def _integrate(expr: sp.Expr, lower: sp.Expr, upper: sp.Expr) -> sp.Expr:
+    """``int expr dtau`` after product-to-sum expansion (SymPy then needs no case split)."""
+    return sp.integrate(sp.expand(TR8(sp.expand(expr))), (tau, lower, upper), conds="none")
+
+
+def _odd(expr: sp.Expr) -> sp.Expr:
+    """Specialize to odd ``n = 2*m + 1`` and back, so ``(-1)**n`` becomes ``-1``."""
+    return sp.simplify(sp.simplify(expr.subs(n, 2 * m + 1)).subs(m, (n - 1) / 2))
+
+
+@lru_cache(maxsize=None)
+def coefficients_direct(harmonic: int | None = None) -> tuple[sp.Expr, sp.Expr]:
+    """``(a_n, b_n)`` by integrating eq. ``eq.Fr HIGS TD`` over ``[0, 2*pi)``.
+
+    ``harmonic=None`` gives the general odd ``n >= 3`` form; an integer gives that ``n``.
+    """
+    nn = n if harmonic is None else sp.Integer(harmonic)
+    pieces = steady_state_output().args
+    bounds = [0, gamma, sp.pi, sp.pi + gamma, 2 * sp.pi]
+    out = []
+    for weight in (sp.cos(nn * tau), sp.sin(nn * tau)):
+        total = sum(_integrate(expr * weight, bounds[i], bounds[i + 1]) for i, (expr, _) in enumerate(pieces))
+        total = total / sp.pi
+        out.append(_odd(total) if harmonic is None else sp.simplify(total))
+    return out[0], out[1]
+
+
+def _to_basis(expr: sp.Expr) -> sp.Expr:
+    """Replace each ``cos(k*tau)``/``sin(k*tau)`` term by ``sigma(k)``/``kappa(k)``."""
+    result = sp.Integer(0)
+    for term in sp.Add.make_args(sp.expand(TR8(sp.expand(expr)))):
+        trig = [f for f in sp.Mul.make_args(term) if isinstance(f, (sp.sin, sp.cos)) and f.has(tau)]
+        if not trig:  # a constant: cos(0*tau)
+            result += term * sigma(sp.Integer(0))
+            continue
+        if len(trig) != 1:
+            raise ArithmeticError(f"unexpected term in product-to-sum expansion: {term}")
+        (f,) = trig
+        k = sp.expand(f.args[0] / tau)
+        if k.has(tau):
+            raise ArithmeticError(f"argument not linear in tau: {f}")
+        coeff = term / f
+        if isinstance(f, sp.sin) and k.could_extract_minus_sign():
+            coeff, k = -coeff, -k
+        elif k.could_extract_minus_sign():
+            k = -k
+        result += coeff * (sigma(k) if isinstance(f, sp.cos) else kappa(k))
+    return sp.collect(sp.expand(result), [K, Q], evaluate=True)
+
+
+@lru_cache(maxsize=None)
+def coefficients_reduced(harmonic: int | None = None) -> tuple[sp.Expr, sp.Expr]:
+    """``(a_n, b_n)`` in the ``sigma``/``kappa`` basis (see the module docstring).
+
+    ``K`` and ``Q`` stay as the expressions of :mod:`higsym.symbolic.symbols`; the result
+    is linear in them with rational coefficients of the elementary integrals.
+    """
+    nn = n if harmonic is None else sp.Integer(harmonic)
+    h = sp.Symbol("K_") * (1 - sp.cos(tau)) - sp.Symbol("Q_") * sp.sin(tau)
+    if sp.expand(integrator_minus_gain() - h.subs({sp.Symbol("K_"): K, sp.Symbol("Q_"): Q})) != 0:
+        raise ArithmeticError("h(tau) is not K*(1 - cos) - Q*sin")
+    a = 2 / sp.pi * _to_basis(h * sp.cos(nn * tau))
+    b = 2 / sp.pi * _to_basis(h * sp.sin(nn * tau))
+    if harmonic == 1:
+        b = b + k_h * e_hat  # the gain branch over the full half-wave: only n = 1 survives
+    subs = {sp.Symbol("K_"): K, sp.Symbol("Q_"): Q}
+    return a.subs(subs), b.subs(subs)
+
+
+def evaluate_basis(expr: sp.Expr) -> sp.Expr:
+    """Replace ``sigma``/``kappa`` by their values, for comparison with the direct form."""
+    return expr.replace(
+        sigma, lambda k: gamma if k == 0 else sp.sin(k * gamma) / k
+    ).replace(kappa, lambda k: sp.Integer(0) if k == 0 else (1 - sp.cos(k * gamma)) / k)
+
+
+def hosidf(harmonic: int | None = None) -> sp.Expr:
+    """``N_n = (b_n + j*a_n)/e_hat`` (eq. ``Df`` for ``n = 1``), from :func:`coefficients_direct`."""
+    a, b = coefficients_direct(harmonic)
+    return sp.simplify((b + sp.I * a) / e_hat)
+
+
+def describing_function_alpha1() -> sp.Expr:
+    """The describing function at ``alpha = 1``, with ``gamma`` kept as a symbol."""
+    return sp.simplify(hosidf(1).subs(alpha, 1))
+
+
+def hdf_corrected() -> sp.Expr:
+    """Eq. ``HDF`` with its gain term corrected (the ``j`` before ``(e^{-2j gamma} - 1)``)."""
+    j = sp.I
+    w = sp.Symbol("omega", positive=True)
+    return (omega_h / (j * w)) * (gamma / sp.pi + j * (sp.exp(-2 * j * gamma) - 1) / (2 * sp.pi)
+                                  - 4 * j * (sp.exp(-j * gamma) - 1) / (2 * sp.pi)) \
+        + k_h * ((sp.pi - gamma) / sp.pi + j * (sp.exp(-2 * j * gamma) - 1) / (2 * sp.pi))
+
+
+def harmonics_vanish_for_even_n() -> sp.Expr:
+    """``a_n`` and ``b_n`` for even ``n = 2*m`` from the direct integral: both simplify to 0."""
+    pieces = steady_state_output().args
+    bounds = [0, gamma, sp.pi, sp.pi + gamma, 2 * sp.pi]
+    n_even = 2 * sp.Symbol("j", integer=True, positive=True)
+    res = []
+    for weight in (sp.cos(n_even * tau), sp.sin(n_even * tau)):
+        total = sum(_integrate(expr * weight, bounds[i], bounds[i + 1]) for i, (expr, _) in enumerate(pieces))
+        res.append(sp.simplify(total))
+    return sp.Matrix(res)
+
+
+__all__ = [
+    "sigma", "kappa", "coefficients_direct", "coefficients_reduced", "evaluate_basis", "hosidf",
+    "describing_function_alpha1", "hdf_corrected", "harmonics_vanish_for_even_n", "P", "omega", "phi",
+    "gain_output",
+]
