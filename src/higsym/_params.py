@@ -1,0 +1,143 @@
+"""Validation and conversion of user parameters (one place for every public entry point).
+
+Invalid input raises ``ValueError`` (or ``TypeError`` for a wrong kind of object) whose
+message names the parameter, its value and the allowed range (DESIGN.md, "Numerics").
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal
+from fractions import Fraction
+from numbers import Integral, Real
+from typing import Any
+
+import mpmath
+import numpy as np
+
+_SCALAR_TYPES = (Real, str, Decimal, Fraction, mpmath.mpf, np.floating, np.integer)
+
+
+def _describe(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _scalar_to_float(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, _SCALAR_TYPES):
+        raise TypeError(f"{name} must be a real number (int, float, str, Fraction, Decimal or mpmath.mpf); "
+                        f"got {_describe(value)} of type {type(value).__name__}")
+    try:
+        return float(value)
+    except (ValueError, OverflowError):
+        raise ValueError(f"{name} must be a finite real number; got {_describe(value)}") from None
+
+
+def as_float_array(name: str, value: Any) -> np.ndarray:
+    """``value`` as a float64 array (any shape), type-checked element by element."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
+        return value.astype(float, copy=False)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        flat = [_scalar_to_float(name, v) for v in np.asarray(value, dtype=object).ravel()]
+        return np.asarray(flat, dtype=float).reshape(np.shape(np.asarray(value, dtype=object)))
+    return np.asarray(_scalar_to_float(name, value))
+
+
+def check_positive(name: str, value: Any) -> np.ndarray:
+    """A float64 array of ``value``, which must be positive and finite everywhere."""
+    arr = as_float_array(name, value)
+    bad = ~(np.isfinite(arr) & (arr > 0))
+    if bad.any():
+        raise ValueError(f"{name} must be positive and finite (0 < {name} < inf); got {_describe(arr[bad].flat[0])}")
+    return arr
+
+
+def check_alpha(value: Any) -> float:
+    """alpha as a float in ``[0, 1]``."""
+    return check_fraction("alpha", value)
+
+
+def check_fraction(name: str, value: Any) -> float:
+    """A scalar in ``[0, 1]`` (alpha, beta)."""
+    if np.ndim(value) != 0:
+        raise TypeError(f"{name} must be a scalar; got {_describe(value)}")
+    x = _scalar_to_float(name, value)
+    if not (0.0 <= x <= 1.0):
+        raise ValueError(f"{name} must be in [0, 1]; got {_describe(value)}")
+    return x
+
+
+def check_positive_scalar(name: str, value: Any) -> float:
+    if np.ndim(value) != 0:
+        raise TypeError(f"{name} must be a scalar; got {_describe(value)}")
+    return float(check_positive(name, value))
+
+
+def check_harmonic(value: Any) -> np.ndarray:
+    """``n`` as an int64 array of positive integers."""
+    arr = np.asarray(value, dtype=object) if not isinstance(value, np.ndarray) else value
+    flat = arr.ravel() if isinstance(arr, np.ndarray) else [arr]
+    out = []
+    for v in flat:
+        if isinstance(v, bool) or not isinstance(v, (Integral, np.integer)):
+            if isinstance(v, (float, np.floating)) and float(v).is_integer() and v >= 1:
+                out.append(int(v))
+                continue
+            raise (ValueError if isinstance(v, Real) else TypeError)(
+                f"n must be a positive integer (n >= 1); got {_describe(v)}")
+        if v < 1:
+            raise ValueError(f"n must be a positive integer (n >= 1); got {_describe(v)}")
+        out.append(int(v))
+    return np.asarray(out, dtype=np.int64).reshape(np.shape(arr))
+
+
+def check_dps(dps: Any) -> int | None:
+    """``None`` (float64) or a positive int number of decimal digits."""
+    if dps is None:
+        return None
+    if isinstance(dps, bool) or not isinstance(dps, (Integral, np.integer)):
+        raise TypeError(f"dps must be None or a positive integer; got {_describe(dps)}")
+    if dps < 1:
+        raise ValueError(f"dps must be a positive integer (dps >= 1); got {_describe(dps)}")
+    return int(dps)
+
+
+def to_mpf(name: str, value: Any) -> mpmath.mpf:
+    """``value`` exactly as given, at the current mpmath precision (``"0.68"`` is decimal 0.68)."""
+    if isinstance(value, bool) or not isinstance(value, _SCALAR_TYPES):
+        raise TypeError(f"{name} must be a real number; got {_describe(value)} of type {type(value).__name__}")
+    if isinstance(value, Fraction):
+        return mpmath.mpf(value.numerator) / value.denominator
+    if isinstance(value, (Decimal, str)):
+        try:
+            return mpmath.mpf(str(value).strip())
+        except ValueError:
+            raise ValueError(f"{name} must be a real number; got {_describe(value)}") from None
+    if isinstance(value, (np.floating, np.integer)):
+        value = value.item()
+    return mpmath.mpf(value)
+
+
+def to_mpf_array(name: str, value: Any) -> np.ndarray:
+    """An object array of :func:`to_mpf` values (0-d for a scalar)."""
+    arr = np.asarray(value, dtype=object)
+    return np.vectorize(lambda v: to_mpf(name, v), otypes=[object])(arr)
+
+
+def guard_positive_mp(name: str, arr: np.ndarray) -> None:
+    for v in arr.ravel():
+        if not (mpmath.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be positive and finite (0 < {name} < inf); got {v}")
+
+
+def finite_or_raise(what: str, arr: np.ndarray) -> np.ndarray:
+    """Refuse a float64 result that over- or underflowed instead of returning inf/NaN."""
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} is outside the float64 range for these parameters; pass dps=... "
+                         f"to compute it with mpmath")
+    return arr
+
+
+__all__ = [
+    "as_float_array", "check_positive", "check_alpha", "check_fraction", "check_positive_scalar",
+    "check_harmonic", "check_dps", "to_mpf", "to_mpf_array", "guard_positive_mp", "finite_or_raise",
+]

@@ -1,0 +1,99 @@
+"""The ``higsym`` command line. Bad input: one line on stderr, exit status 2, nothing written."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Sequence
+
+import mpmath
+
+from . import __version__
+from .harmonics import coefficients
+from .switching import regime, switching_angle
+
+MAX_N = 10001
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2 (argparse would print usage too)
+        raise _UsageError(message)
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _model_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--alpha", required=True, help="fractional order, 0 <= alpha <= 1 (1 is the HIGS)")
+    p.add_argument("--omega-h", required=True, help="integrator frequency omega_h > 0")
+    p.add_argument("--k-h", required=True, help="gain k_h > 0")
+    p.add_argument("--omega", required=True, help="input frequency omega > 0 [rad/s]")
+    p.add_argument("--dps", type=int, default=None, help="decimal digits (mpmath); default float64")
+
+
+def _fmt(x, dps: int | None) -> str:
+    return mpmath.nstr(x, dps, min_fixed=-mpmath.inf, max_fixed=mpmath.inf) if dps else repr(float(x))
+
+
+def _cmd_gamma(ns: argparse.Namespace) -> int:
+    g = switching_angle(ns.alpha, ns.omega_h, ns.k_h, ns.omega, dps=ns.dps)
+    print(_fmt(g, ns.dps))
+    r = regime(ns.alpha, ns.omega_h, ns.k_h, ns.omega)
+    if r != "integrator-gain":
+        print(f"# regime: {r}", file=sys.stderr)
+    return 0
+
+
+def harmonic_rows(alpha, omega_h, k_h, omega, n_max: int, dps: int | None, even: bool = False):
+    """Rows ``(n, a_n, b_n, |N_n|, phase_deg)`` for ``e_hat = 1`` (so ``N_n = b_n + 1j*a_n``)."""
+    if not isinstance(n_max, int) or isinstance(n_max, bool) or not (1 <= n_max <= MAX_N):
+        raise ValueError(f"n_max must be an integer in [1, {MAX_N}]; got {n_max!r}")
+    ns = list(range(1, n_max + 1, 1 if even else 2))
+    a, b = coefficients(alpha, omega_h, k_h, ns, omega, 1, dps=dps)
+    rows = []
+    with mpmath.workdps(dps or 15):
+        for n, an, bn in zip(ns, a, b):
+            mag = mpmath.hypot(an, bn)
+            phase = mpmath.degrees(mpmath.atan2(an, bn)) if mag != 0 else mpmath.mpf(0)
+            rows.append((n, an, bn, mag, phase))
+    return rows
+
+
+def _cmd_harmonics(ns: argparse.Namespace) -> int:
+    rows = harmonic_rows(ns.alpha, ns.omega_h, ns.k_h, ns.omega, ns.n_max, ns.dps, ns.even)
+    lines = ["n,a_n,b_n,abs_N_n,phase_deg"]
+    lines += [",".join([str(r[0])] + [_fmt(x, ns.dps) for x in r[1:]]) for r in rows]
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="higsym", description="Frequency-domain analysis of (fractional-order) HIGS.")
+    p.add_argument("--version", action="version", version=f"higsym {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    g = sub.add_parser("gamma", help="switching angle gamma (eq. gamma)")
+    _model_args(g)
+    g.set_defaults(func=_cmd_gamma)
+    h = sub.add_parser("harmonics", help="CSV of n, a_n, b_n, |N_n|, phase [deg] (e_hat = 1)")
+    _model_args(h)
+    h.add_argument("--n-max", type=int, required=True, help=f"highest harmonic, 1..{MAX_N}")
+    h.add_argument("--even", action="store_true", help="include the (zero) even harmonics")
+    h.set_defaults(func=_cmd_harmonics)
+    r = sub.add_parser("reproduce", help="regenerate the paper's results into a folder")
+    r.add_argument("--out", default="out", help="output folder (default ./out)")
+    r.set_defaults(func=lambda ns: __import__("higsym.reproduce", fromlist=["main"]).main(ns.out))
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        ns = build_parser().parse_args(argv)
+        return ns.func(ns)
+    except (_UsageError, ValueError, TypeError, OSError) as exc:
+        print(f"higsym: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

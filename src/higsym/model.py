@@ -1,0 +1,90 @@
+"""The public model object: :class:`FractionalHIGS` (eq. ``eq.FrHIGSSS``; HIGS at alpha = 1)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import _params, harmonics, switching
+
+
+@dataclass(frozen=True)
+class FractionalHIGS:
+    """The fractional-order HIGS of eq. ``eq.FrHIGSSS`` with parameters as in the paper.
+
+    Parameters
+    ----------
+    alpha : real
+        Order of the fractional integrator, ``0 <= alpha <= 1``; ``alpha = 1`` is the HIGS
+        of eq. ``eq.HIGSSS``.
+    omega_h : real
+        Integrator frequency, ``> 0``.
+    k_h : real
+        Gain, ``> 0``.
+
+    Parameters are kept exactly as given (ints, floats, strings, fractions, mpmath numbers),
+    so that a call with ``dps`` sees ``"0.68"`` as the decimal 0.68.
+
+    Examples
+    --------
+    >>> m = FractionalHIGS(alpha=1, omega_h=1, k_h=1)
+    >>> m.regime(10.0)
+    'integrator-gain'
+    >>> N1 = m.describing_function(1e9)
+    >>> round(abs(N1) * 1e9, 6)
+    1.614308
+    """
+
+    alpha: Any
+    omega_h: Any = 1.0
+    k_h: Any = 1.0
+    _float: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_float", (
+            _params.check_alpha(self.alpha),
+            _params.check_positive_scalar("omega_h", self.omega_h),
+            _params.check_positive_scalar("k_h", self.k_h),
+        ))
+
+    @property
+    def params(self) -> tuple[Any, Any, Any]:
+        """``(alpha, omega_h, k_h)`` as given."""
+        return self.alpha, self.omega_h, self.k_h
+
+    @property
+    def float_params(self) -> tuple[float, float, float]:
+        """``(alpha, omega_h, k_h)`` as float64."""
+        return self._float
+
+    def switching_angle(self, omega: Any, dps: int | None = None):
+        """gamma in radians (eq. ``eq:gamma``, 0 in the gain regime); mpmath.mpf when ``dps`` is set."""
+        return switching.switching_angle(*self.params, omega, dps=dps)
+
+    def regime(self, omega: Any):
+        """The regime's name at ``omega``: ``"gain"``, ``"integrator-gain"`` or ``"integrator"``."""
+        return switching.regime(*self.params, omega)
+
+    def regime_boundary_frequency(self, dps: int | None = None):
+        """The frequency below which the model is a pure gain (see :mod:`higsym.switching`)."""
+        return switching.regime_boundary_frequency(*self.params, dps=dps)
+
+    def coefficients(self, n: Any, omega: Any, e_hat: Any = 1.0, dps: int | None = None):
+        """``(a_n, b_n)`` of the steady-state output for ``e = e_hat*sin(omega*t)``."""
+        return harmonics.coefficients(*self.params, n, omega, e_hat, dps=dps)
+
+    def hosidf(self, n: Any, omega: Any, dps: int | None = None):
+        """``N_n = (b_n + 1j*a_n)/e_hat``; ``n`` and ``omega`` broadcast."""
+        return harmonics.hosidf(*self.params, n, omega, dps=dps)
+
+    def describing_function(self, omega: Any, dps: int | None = None):
+        """``N_1``, the describing function of eq. ``Df``."""
+        return harmonics.describing_function(*self.params, omega, dps=dps)
+
+
+def HIGS(omega_h: Any = 1.0, k_h: Any = 1.0) -> FractionalHIGS:
+    """The integer-order HIGS of eq. ``eq.HIGSSS``: :class:`FractionalHIGS` with ``alpha = 1``."""
+    return FractionalHIGS(1, omega_h, k_h)
+
+
+__all__ = ["FractionalHIGS", "HIGS"]
