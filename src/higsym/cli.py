@@ -7,6 +7,7 @@ import sys
 from typing import Sequence
 
 import mpmath
+import numpy as np
 
 from . import __version__
 from .harmonics import coefficients
@@ -51,8 +52,11 @@ def harmonic_rows(alpha, omega_h, k_h, omega, n_max: int, dps: int | None, even:
         raise ValueError(f"n_max must be an integer in [1, {MAX_N}]; got {n_max!r}")
     ns = list(range(1, n_max + 1, 1 if even else 2))
     a, b = coefficients(alpha, omega_h, k_h, ns, omega, 1, dps=dps)
+    if dps is None:
+        return [(n, float(an), float(bn), float(np.hypot(an, bn)), float(np.degrees(np.arctan2(an, bn))))
+                for n, an, bn in zip(ns, a, b)]
     rows = []
-    with mpmath.workdps(dps or 15):
+    with mpmath.workdps(dps):
         for n, an, bn in zip(ns, a, b):
             mag = mpmath.hypot(an, bn)
             phase = mpmath.degrees(mpmath.atan2(an, bn)) if mag != 0 else mpmath.mpf(0)

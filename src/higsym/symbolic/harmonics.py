@@ -35,8 +35,10 @@ def _integrate(expr: sp.Expr, lower: sp.Expr, upper: sp.Expr) -> sp.Expr:
 
 
 def _odd(expr: sp.Expr) -> sp.Expr:
-    """Specialize to odd ``n = 2*m + 1`` and back, so ``(-1)**n`` becomes ``-1``."""
-    return sp.simplify(sp.simplify(expr.subs(n, 2 * m + 1)).subs(m, (n - 1) / 2))
+    """Specialize to odd ``n``: ``(-1)**(n + k)`` becomes ``(-1)**(1 + k)``."""
+    odd = sp.expand(expr).replace(lambda e: e.is_Pow and e.base == -1 and e.exp.has(n),
+                       lambda e: sp.Integer(-1) ** sp.expand(e.exp.subs(n, 1)))
+    return sp.factor_terms(sp.expand(odd))
 
 
 @lru_cache(maxsize=None)

@@ -1,0 +1,48 @@
+"""The command line: output, exit status 2 with one line on bad input, no traceback."""
+
+import subprocess
+import sys
+
+import mpmath
+import pytest
+
+from higsym import switching_angle
+from higsym.cli import main
+
+
+def test_gamma_prints_all_requested_digits(capsys):
+    assert main(["gamma", "--alpha", "0.68", "--omega-h", "1", "--k-h", "1", "--omega", "100", "--dps", "60"]) == 0
+    out = capsys.readouterr().out.strip()
+    with mpmath.workdps(60):
+        ref = switching_angle("0.68", 1, 1, 100, dps=60)
+        assert abs(mpmath.mpf(out) - ref) <= mpmath.mpf("1e-59") * ref
+    assert len(out.replace(".", "")) >= 60
+
+
+def test_harmonics_csv(capsys):
+    assert main(["harmonics", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "2", "--n-max", "9"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0] == "n,a_n,b_n,abs_N_n,phase_deg"
+    assert [int(r.split(",")[0]) for r in lines[1:]] == [1, 3, 5, 7, 9]
+
+
+@pytest.mark.parametrize("argv,word", [
+    (["gamma", "--alpha", "2", "--omega-h", "1", "--k-h", "1", "--omega", "1"], "alpha"),
+    (["gamma", "--alpha", "0.5", "--omega-h", "-1", "--k-h", "1", "--omega", "1"], "omega_h"),
+    (["gamma", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "nan"], "omega"),
+    (["gamma", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "1", "--dps", "0"], "dps"),
+    (["harmonics", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "1", "--n-max", "0"], "n_max"),
+    (["gamma", "--alpha", "0.5"], "required"),
+])
+def test_bad_input_exits_2_with_one_line(argv, word):
+    proc = subprocess.run([sys.executable, "-m", "higsym.cli", *argv], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and word in lines[0] and "Traceback" not in proc.stderr
+
+
+def test_import_does_not_import_sympy_or_scipy():
+    code = "import sys, higsym; print('sympy' in sys.modules, 'scipy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
