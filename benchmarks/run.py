@@ -1,0 +1,102 @@
+"""Speed and accuracy benchmarks: ``python benchmarks/run.py [--quick]`` prints a table.
+
+Not part of the test run; the tests assert correctness, this measures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+
+import mpmath
+import numpy as np
+
+
+def _best(fn, repeat=5):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def bench_import() -> tuple[str, str]:
+    code = "import time; t=time.perf_counter(); import higsym, sys; print(time.perf_counter()-t, 'sympy' in sys.modules)"
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+            for _ in range(5)]
+    t = statistics.median(float(r[0]) for r in runs)
+    return "import higsym", f"{t * 1e3:.0f} ms (sympy imported: {runs[0][1]})"
+
+
+def bench_derivation() -> tuple[str, str]:
+    code = ("import time; t=time.perf_counter(); from higsym.symbolic import harmonics as h; "
+            "h.coefficients_direct(); h.coefficients_direct(1); h.coefficients_reduced(); "
+            "print(time.perf_counter()-t)")
+    t = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+    return "cold SymPy derivation of a_n, b_n (general odd n and n = 1)", f"{t:.2f} s"
+
+
+def bench_float64() -> list[tuple[str, str]]:
+    from higsym import FractionalHIGS
+
+    m = FractionalHIGS(0.68, 1.0, 1.0)
+    w = np.logspace(-3, 3, 1000)[None, :]
+    n = np.arange(1, 1000, 2)[:, None]
+    t = _best(lambda: m.hosidf(n, w))
+    count = w.size * n.size
+    return [("float64 hosidf, 1000 omegas x 500 odd n", f"{t * 1e3:.1f} ms = {count / t:.3g} N_n/s")]
+
+
+def bench_mp(dps=50, count=200) -> tuple[str, str]:
+    from higsym import coefficients
+
+    ns = list(range(1, 2 * count, 2))
+    t = _best(lambda: coefficients("0.68", 1, 1, ns, 100, dps=dps), repeat=3)
+    return f"mpmath coefficients at {dps} digits", f"{t / count * 1e6:.0f} us per (a_n, b_n)"
+
+
+def bench_gamma(dps=1000) -> tuple[str, str]:
+    from higsym import switching_angle
+
+    t = _best(lambda: switching_angle("0.68", 1, 1, 100, dps=dps), repeat=5)
+    return f"gamma at {dps} digits (closed form)", f"{t * 1e3:.2f} ms"
+
+
+def bench_accuracy() -> tuple[str, str]:
+    """Worst float64 error against mpmath over a hostile grid, relative to |N_1|."""
+    from higsym import coefficients
+
+    worst = 0.0
+    n = np.arange(1, 102, 2)
+    for alpha in (0.0, 1e-9, 0.3, 0.68, 1 - 1e-9, 1.0):
+        for w in np.logspace(-6, 6, 13):
+            for wh, kh in ((1.0, 1.0), (1e3, 1e-3), (1e-3, 1e3)):
+                a, b = coefficients(alpha, wh, kh, n, w)
+                am, bm = coefficients(alpha, wh, kh, n, w, dps=30)
+                n1 = abs(complex(float(bm[0]), float(am[0])))
+                err = max(np.max(np.abs(a - am.astype(float))), np.max(np.abs(b - bm.astype(float)))) / n1
+                worst = max(worst, err)
+    return "float64 vs mpmath, n <= 101, 234 points (alpha, omega 12 decades, omega_h, k_h 6)", f"{worst:.2e} x |N_1|"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--quick", action="store_true", help="skip the slower rows")
+    ns = p.parse_args(argv)
+    rows = [bench_import(), bench_derivation(), *bench_float64(), bench_mp(), bench_gamma()]
+    if not ns.quick:
+        rows.append(bench_accuracy())
+    width = max(len(r[0]) for r in rows)
+    print(f"{'benchmark'.ljust(width)} | result")
+    print(f"{'-' * width}-|-------")
+    for name, value in rows:
+        print(f"{name.ljust(width)} | {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
