@@ -1,0 +1,131 @@
+"""Fractional operators on sampled signals, for time-domain work (route 3 of DESIGN.md).
+
+* :class:`PeriodicSignal`: a uniformly sampled period of a periodic signal as its
+  trigonometric interpolant; ``D^q`` is then exact (Liouville derivative, lower terminal
+  minus infinity, eq. ``eq:LC``): each harmonic ``c*exp(j*k*w0*t)`` is multiplied by
+  ``(j*k*w0)**q``, which for a sine is eq. ``Frsin``.
+* :func:`grunwald_letnikov`: ``D^q`` of a causal signal that starts from rest at ``t[0]``,
+  first order in the step, with the whole memory applied by FFT convolution.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import fftconvolve
+
+
+
+def _check_order(order: float) -> float:
+    q = float(order)
+    if not (0.0 <= q <= 1.0):
+        raise ValueError(f"order must be in [0, 1]; got {order!r}")
+    return q
+
+
+def check_samples(t, x, name: str = "e") -> tuple[np.ndarray, np.ndarray, float]:
+    """Validate a uniform, strictly increasing time grid and finite samples of equal length."""
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if t.ndim != 1 or t.size < 4:
+        raise ValueError(f"t must be a 1-D array of at least 4 samples; got shape {t.shape}")
+    if x.shape != t.shape:
+        raise ValueError(f"{name} must have the same length as t ({t.size}); got shape {x.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t must be finite; got non-finite samples")
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} must be finite; got non-finite samples at index {int(np.flatnonzero(~np.isfinite(x))[0])}")
+    dt = np.diff(t)
+    if not np.all(dt > 0):
+        raise ValueError("t must be strictly increasing")
+    h = (t[-1] - t[0]) / (t.size - 1)
+    if np.max(np.abs(dt - h)) > 1e-9 * h:
+        raise ValueError("t must be uniformly spaced for this method")
+    return t, x, float(h)
+
+
+class PeriodicSignal:
+    """One uniformly sampled period ``x(t0 + j*h)``, ``j = 0..N-1``, of a periodic signal.
+
+    The period is ``N*h``. Values, derivatives and fractional derivatives/integrals are
+    those of the trigonometric interpolant, at any time.
+    """
+
+    def __init__(self, t, x, rel_cutoff: float = 1e-14):
+        t, x, h = check_samples(t, x)
+        self.t0, self.h, self.N = float(t[0]), h, t.size
+        self.period = h * t.size
+        self.w0 = 2 * np.pi / self.period
+        c = np.fft.rfft(x) / self.N
+        c[1:] *= 2
+        if self.N % 2 == 0:  # the Nyquist bin is shared by +-k: keep its real part once
+            c[-1] = c[-1].real / 2
+        keep = np.abs(c) > rel_cutoff * max(np.abs(c).max(), 1e-300)
+        keep[0] = True
+        self.k = np.flatnonzero(keep)
+        self.c = c[self.k]  # x(t) = Re sum c_k exp(j k w0 (t - t0))
+
+    @property
+    def mean(self) -> float:
+        return float(self.c[0].real) if self.k[0] == 0 else 0.0
+
+    def _multiplier(self, q: float) -> np.ndarray:
+        """``(j*k*w0)**q`` on the principal branch; 0 at k = 0 for q > 0."""
+        kw = self.k * self.w0
+        with np.errstate(divide="ignore"):
+            m = np.where(self.k > 0, np.power(kw, q) * np.exp(0.5j * np.pi * q), 1.0 if q == 0 else 0.0)
+        return m
+
+    def evaluate(self, t, q: float = 0.0) -> np.ndarray:
+        """``D^q x(t)`` for ``q >= 0`` (``q = 0``: the value; ``q = 1``: the derivative)."""
+        t = np.asarray(t, dtype=float)
+        phase = np.exp(1j * np.multiply.outer(t - self.t0, self.k * self.w0))
+        return (phase @ (self.c * self._multiplier(q))).real
+
+    def integral_of_derivative(self, t, q: float) -> np.ndarray:
+        """``int^t D^q x``: the periodic antiderivative of ``D^q x``, plus ``mean*(t - t0)`` at q = 0."""
+        t = np.asarray(t, dtype=float)
+        kw = self.k * self.w0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            coef = np.where(self.k > 0, self.c * self._multiplier(q) / (1j * np.where(self.k > 0, kw, 1.0)), 0.0)
+        phase = np.exp(1j * np.multiply.outer(t - self.t0, kw))
+        drift = self.mean * (t - self.t0) if q == 0 else 0.0
+        return (phase @ coef).real + drift
+
+
+def spectral_derivative(x, h: float, order: float) -> np.ndarray:
+    """``D^order`` of one uniformly sampled period (exact for band-limited signals)."""
+    q = _check_order(order)
+    x = np.asarray(x, dtype=float)
+    t = np.arange(x.size) * h
+    return PeriodicSignal(t, x, rel_cutoff=0.0).evaluate(t, q)
+
+
+def grunwald_weights(order: float, count: int) -> np.ndarray:
+    """``w_k = (-1)**k * binom(order, k)`` by the recursion ``w_k = w_{k-1}*(1 - (order + 1)/k)``."""
+    q = _check_order(order)
+    k = np.arange(1, count)
+    w = np.empty(count)
+    w[0] = 1.0
+    w[1:] = np.cumprod(1 - (q + 1) / k)
+    return w
+
+
+def grunwald_letnikov(x, h: float, order: float) -> np.ndarray:
+    """Grünwald-Letnikov ``D^order`` of samples ``x(t0 + j*h)`` of a signal at rest before ``t0``.
+
+    ``D^q x(t_j) ~ h**-q * sum_k w_k x(t_{j-k})``, first order in ``h``; the full memory is
+    applied at once by FFT convolution (``O(N log N)``).
+    """
+    q = _check_order(order)
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("x must be finite")
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"h must be positive and finite; got {h!r}")
+    if q == 0:
+        return x.copy()
+    w = grunwald_weights(q, x.size)
+    return fftconvolve(x, w)[: x.size] * h ** (-q)
+
+
+__all__ = ["PeriodicSignal", "spectral_derivative", "grunwald_weights", "grunwald_letnikov", "check_samples"]
