@@ -209,34 +209,36 @@ def _run(sig: _Input, omega_h: float, k_h: float, u0: float) -> Simulation:
         start = 1 if tj[0] <= ts else 0
         viol = np.flatnonzero(bad[start:] & (np.abs(e_j[start:]) > tol_e))
         vi = j[viol[0] + start] if viol.size else None
-        if vi is not None and zc is not None and zc <= vi:
-            vi = None
         if vi is None and zc is None:
             break
-        if vi is not None:  # the region condition of this mode stops holding
-            lo = max(t[vi - 1], ts) if vi > i else ts
-            g = _guard_fn(mode, sig, omega_h, k_h, ts, us, Js)
-            g_lo = g(lo)
-            t_ev = _root(g, lo, t[vi]) if g_lo * g(t[vi]) < 0 else t[vi]
+        g = _guard_fn(mode, sig, omega_h, k_h, ts, us, Js)
+        crossing = False
+        if zc is not None and (vi is None or zc <= vi):  # a zero crossing of e comes first
+            t_z = _root(lambda s: float(sig.value(s)), t[zc - 1], t[zc]) if sig.e[zc] != 0 else t[zc]
+            if abs(state_at(t_z, mode, ts, us, Js)) <= 1e-9 * scale * max(k_h, 1.0):
+                t_ev, crossing = t_z, True
+            elif mode == INTEGRATOR:  # the integrator left the sector between a sample and the crossing
+                t_ev = _exit_time(g, max(t[zc - 1], ts), t_z)
+            else:  # pragma: no cover - gain modes pass zero crossings with u = 0 by construction
+                raise ArithmeticError(f"output not zero at a zero crossing of e (t={t_z!r})")
+        else:  # the region condition of this mode stops holding
+            t_ev = _exit_time(g, max(t[vi - 1], ts) if vi > i else ts, t[vi])
+        if crossing:
+            u_ev = 0.0
+            new_mode = decide(t_ev, u_ev, True)
+        else:
             u_ev = state_at(t_ev, mode, ts, us, Js)
             if mode == INTEGRATOR:  # on the sector boundary: snap to the bound that was hit
                 e_ev = float(sig.value(t_ev))
                 u_ev = k_h * e_ev if abs(u_ev - k_h * e_ev) < abs(u_ev) else 0.0
             new_mode = decide(t_ev, u_ev, False)
-            if new_mode == mode:  # grazing: step past the sample and continue
+            if new_mode == mode:  # grazing: leave a gain mode whose condition failed
                 new_mode = INTEGRATOR if mode != INTEGRATOR else mode
-        else:  # zero crossing of e
-            t_ev = _root(lambda s: float(sig.value(s)), t[zc - 1], t[zc]) if sig.e[zc] != 0 else t[zc]
-            u_ev = state_at(t_ev, mode, ts, us, Js)
-            if abs(u_ev) > 1e-9 * scale * max(k_h, 1.0):
-                raise ArithmeticError(f"output {u_ev!r} not zero at a zero crossing of e (t={t_ev!r})")
-            u_ev = 0.0
-            new_mode = decide(t_ev, u_ev, True)
         end = np.searchsorted(t, t_ev, side="left")  # samples in [ts, t_ev) belong to this mode
         _fill(out_u, out_mode, t, i, end, mode, sig, ts, us, Js, omega_h, k_h)
         events.append((t_ev, new_mode))
         ts, us, mode, i = t_ev, u_ev, new_mode, end
-        at_crossing = vi is None
+        at_crossing = crossing
         if len(events) > 10 * t.size:  # pragma: no cover - defensive
             raise ArithmeticError("too many mode switches")
     _fill(out_u, out_mode, t, i, t.size, mode, sig, ts, us, float(sig.J(ts)), omega_h, k_h)
@@ -246,6 +248,22 @@ def _run(sig: _Input, omega_h: float, k_h: float, u0: float) -> Simulation:
 def _root(f: Callable, a: float, b: float) -> float:
     """Brent's method to (nearly) full float64 resolution of the bracket."""
     return brentq(f, a, b, xtol=4e-16 * max(abs(a), abs(b), b - a), rtol=1e-15)
+
+
+def _exit_time(g: Callable, lo: float, hi: float) -> float:
+    """Where the guard ``g`` (``> 0`` while the mode holds) turns non-positive in ``(lo, hi]``.
+
+    ``g`` may vanish at ``lo`` itself (a mode entered on a boundary, or at ``e = 0``): the
+    bracket then starts just after ``lo``.
+    """
+    if g(hi) > 0:
+        return hi
+    a = lo
+    for frac in (0.0, 1e-9, 1e-6, 1e-3):
+        a = lo + frac * (hi - lo)
+        if g(a) > 0:
+            return _root(g, a, hi)
+    return lo  # the condition fails at once
 
 
 def _guard_fn(mode: int, sig: _Input, omega_h: float, k_h: float, ts: float, us: float, Js: float) -> Callable:
