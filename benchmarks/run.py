@@ -83,6 +83,43 @@ def bench_accuracy() -> tuple[str, str]:
     return "float64 vs mpmath, n <= 101, 234 points (alpha, omega 12 decades, omega_h, k_h 6)", f"{worst:.2e} x |N_1|"
 
 
+def bench_simulator_convergence() -> list[tuple[str, str]]:
+    """Route 3: error of the simulated HOSIDF against the closed form, by samples per period."""
+    from higsym import FractionalHIGS, simulated_harmonics
+
+    rows = []
+    for params, w in (((0.68, 1.0, 1.0), 100.0), ((1.0, 1.0, 1.0), 1.0), ((0.8, 1.0, 1.0), 1e4)):
+        m = FractionalHIGS(*params)
+        N = m.hosidf(np.arange(1, 26), w)
+        errs, times = [], []
+        sizes = [2**k for k in range(12, 21, 2)]
+        for S in sizes:
+            t0 = time.perf_counter()
+            r = simulated_harmonics(m, w, 25, samples=S)
+            times.append(time.perf_counter() - t0)
+            errs.append(np.max(np.abs(r.N - N)) / abs(N[0]))
+        order = -np.polyfit(np.log(sizes), np.log(errs), 1)[0]
+        first = next((i for i, e in enumerate(errs) if e <= 1e-8), None)
+        at = f"{sizes[first]} samples, {times[first]:.2f} s" if first is not None else "not reached by 2**20"
+        rows.append((f"simulator FFT, alpha={params[0]}, omega={w:g}: max|dN_n|/|N_1|, n<=25, by samples "
+                     f"{sizes[0]}..{sizes[-1]}",
+                     " ".join(f"{e:.1e}" for e in errs) + f" (order {order:.2f}); 1e-8 at {at}"))
+    return rows
+
+
+def bench_gl_order() -> tuple[str, str]:
+    from higsym.fractional import grunwald_letnikov
+
+    f = lambda s: s**2 * np.exp(-s) * np.sin(2 * s)  # noqa: E731
+    with mpmath.workdps(25):
+        ref = float(mpmath.differint(lambda s: s**2 * mpmath.exp(-s) * mpmath.sin(2 * s), 2.0, 0.6))
+    Ms = [250, 500, 1000, 2000, 4000, 8000]
+    errs = [abs(grunwald_letnikov(f(np.arange(M + 1) * 2.0 / M), 2.0 / M, 0.6)[-1] - ref) for M in Ms]
+    order = -np.polyfit(np.log(Ms), np.log(errs), 1)[0]
+    return ("Grunwald-Letnikov D^0.6 at t = 2 vs mpmath.differint, steps 250..8000",
+            " ".join(f"{e:.1e}" for e in errs) + f" (order {order:.2f})")
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--quick", action="store_true", help="skip the slower rows")
@@ -90,6 +127,8 @@ def main(argv=None) -> int:
     rows = [bench_import(), bench_derivation(), *bench_float64(), bench_mp(), bench_gamma()]
     if not ns.quick:
         rows.append(bench_accuracy())
+        rows += bench_simulator_convergence()
+        rows.append(bench_gl_order())
     width = max(len(r[0]) for r in rows)
     print(f"{'benchmark'.ljust(width)} | result")
     print(f"{'-' * width}-|-------")
