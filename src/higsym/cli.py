@@ -72,6 +72,17 @@ def _cmd_harmonics(ns: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_errata(ns: argparse.Namespace) -> int:
+    from . import errata, paper
+
+    if ns.format not in errata.FORMATS:
+        raise ValueError(f"format must be one of {', '.join(errata.FORMATS)}; got {ns.format!r}")
+    if ns.label is not None:
+        paper.equations(ns.label)
+    sys.stdout.write(errata.report(ns.format, ns.label))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="higsym", description="Frequency-domain analysis of (fractional-order) HIGS.")
     p.add_argument("--version", action="version", version=f"higsym {__version__}")
@@ -84,6 +95,10 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--n-max", type=int, required=True, help=f"highest harmonic, 1..{MAX_N}")
     h.add_argument("--even", action="store_true", help="include the (zero) even harmonics")
     h.set_defaults(func=_cmd_harmonics)
+    er = sub.add_parser("errata", help="the paper's misprints with corrections and witnesses")
+    er.add_argument("--format", default="text", help="text, json or markdown")
+    er.add_argument("--label", default=None, help="only this equation label (e.g. a1b1)")
+    er.set_defaults(func=_cmd_errata)
     r = sub.add_parser("reproduce", help="regenerate the paper's results into a folder")
     r.add_argument("--out", default="out", help="output folder (default ./out)")
     r.set_defaults(func=lambda ns: __import__("higsym.reproduce", fromlist=["main"]).main(ns.out))

@@ -116,6 +116,10 @@ def _simulated_gamma(a, wh, kh, w) -> float:
     return float("nan")  # pragma: no cover - every regime of a sine reaches F_2 or none
 
 
+def _one_line(latex: str) -> str:
+    return " ".join(latex.split())
+
+
 def _fmt(x) -> str:
     if isinstance(x, complex) or isinstance(x, mpmath.mpc):
         x = complex(x)
@@ -142,11 +146,12 @@ def find_errata() -> list[Erratum]:
             model_val = coefficients(a, wh, kh, 1, w, dps=DPS)[0] / 2
         sim_val = _simulated_n1(0.68, 1, 1, 100).imag / 2
         out.append(Erratum(
-            "a1b1", paper.equation("a1b1", "a_1").latex.replace("\n", " "),
-            r"\frac{k_h\hat{e}}{4\pi}[\cos(2\gamma) - 1]  (gain term of a_1; and see eq:anbn for the factor 2)",
+            "a1b1", _one_line(paper.equation("a1b1", "a_1").latex),
+            "a_1=" + CORRECTED["a1b1"] + r", \quad b_1=" + CORRECTED["a1b1/b_1"],
             {"parameters": design, "quantity": "a_1 with the printed 1/T normalization",
              "printed": _fmt(printed_val), "model": _fmt(model_val), "simulator": _fmt(sim_val)},
-            "misprint: the gain term of a_1 reads cos(2 gamma - 1) for cos(2 gamma) - 1"))
+            "misprint: the gain term of a_1 reads cos(2 gamma - 1) for cos(2 gamma) - 1 (the corrected a_1, b_1 "
+            "also carry the factor 2 of the eq:anbn erratum)"))
 
     # eq:anbn: the prefactor that makes eq. Fourier (with a_0/2) reconstruct u is 2/T
     t_, T_ = sp.symbols("t T", positive=True)
@@ -178,7 +183,7 @@ def find_errata() -> list[Erratum]:
             g1 = switching_angle(1, 1, 1, w1, dps=DPS)
             printed_val = complex(sp.N(hdf.subs({omega_h: 1, k_h: 1, omega: w1, gamma: sp.Float(g1, DPS)}), DPS))
         out.append(Erratum(
-            "HDF", paper.equation("HDF", "D(j omega)").latex.replace("\n", " "), CORRECTED["HDF"],
+            "HDF", _one_line(paper.equation("HDF", "D(j omega)").latex), CORRECTED["HDF"],
             {"parameters": {"alpha": 1, "omega_h": 1, "k_h": 1, "omega": w1}, "quantity": "N_1",
              "printed": _fmt(printed_val), "model": _fmt(describing_function(1, 1, 1, float(w1))),
              "simulator": _fmt(_simulated_n1(1, 1, 1, w1))},

@@ -2,7 +2,8 @@
 
 Writes, with one progress line per step: the describing-function tables of the HIGS and
 of the fractional-order HIGS (CSV), a harmonic table at the paper's design point, the
-Bode plot of the describing function for the paper's alphas (PNG and PDF) and an
+Bode plot of the describing function for the paper's alphas (PNG and PDF), the errata
+report (Markdown and JSON) and an
 ``index.md`` linking them. Files are written to a temporary name and renamed, so an error
 leaves no partial file.
 """
@@ -89,12 +90,19 @@ def main(out: str = "out") -> int:
     plt.close(fig)
     progress("fig_Fr_HIGS_freq.png/.pdf: Fig. fig.Fr HIGS freq")
 
+    from . import errata
+
+    _atomic_write(outdir / "errata.md", errata.report("markdown").encode())
+    _atomic_write(outdir / "errata.json", errata.report("json").encode())
+    progress("errata.md, errata.json: the paper's misprints with witnesses")
+
     index = "\n".join([
         "# higsym: regenerated results", "",
         "![describing function](fig_Fr_HIGS_freq.png)", "",
         "- [describing_function.csv](describing_function.csv)",
         "- [harmonics_alpha0.68_omega100.csv](harmonics_alpha0.68_omega100.csv)",
-        "- [fig_Fr_HIGS_freq.pdf](fig_Fr_HIGS_freq.pdf)", "",
+        "- [fig_Fr_HIGS_freq.pdf](fig_Fr_HIGS_freq.pdf)",
+        "- [errata.md](errata.md) ([json](errata.json))", "",
     ])
     _atomic_write(outdir / "index.md", index.encode())
     progress(f"index.md in {outdir}")

@@ -107,12 +107,14 @@ def evaluate_basis(expr: sp.Expr) -> sp.Expr:
     ).replace(kappa, lambda k: sp.Integer(0) if k == 0 else (1 - sp.cos(k * gamma)) / k)
 
 
+@lru_cache(maxsize=None)
 def hosidf(harmonic: int | None = None) -> sp.Expr:
     """``N_n = (b_n + j*a_n)/e_hat`` (eq. ``Df`` for ``n = 1``), from :func:`coefficients_direct`."""
     a, b = coefficients_direct(harmonic)
     return sp.simplify((b + sp.I * a) / e_hat)
 
 
+@lru_cache(maxsize=None)
 def describing_function_alpha1() -> sp.Expr:
     """The describing function at ``alpha = 1``, with ``gamma`` kept as a symbol."""
     return sp.simplify(hosidf(1).subs(alpha, 1))
