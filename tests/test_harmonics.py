@@ -86,3 +86,16 @@ def test_bad_n(n):
 def test_bad_e_hat():
     with pytest.raises(ValueError, match="e_hat"):
         coefficients(0.5, 1, 1, 1, 1.0, e_hat=0)
+
+
+def test_parameter_types_int_float_str_fraction_mpf():
+    from fractions import Fraction
+
+    ref = coefficients(0.5, 1.0, 2.0, 3, 1.5)
+    for a, wh, kh, w in [(Fraction(1, 2), 1, 2, Fraction(3, 2)), ("0.5", "1", "2", "1.5"),
+                         (mpmath.mpf("0.5"), mpmath.mpf(1), 2, mpmath.mpf("1.5")), (np.float64(0.5), 1, 2.0, 1.5)]:
+        got = coefficients(a, wh, kh, 3, w)
+        np.testing.assert_allclose(got, ref, rtol=1e-14)
+        exact = coefficients(a, wh, kh, 3, w, dps=40)
+        with mpmath.workdps(40):
+            assert abs(exact[0] - coefficients("0.5", "1", "2", 3, "1.5", dps=40)[0]) < mpmath.mpf("1e-39")

@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from higsym import FractionalHIGS, simulate, simulated_harmonics
+from higsym.fractional import spectral_derivative
 from higsym.simulator import INTEGRATOR, LOWER_GAIN, UPPER_GAIN
 
 GRID = [(a, w, wh, kh) for a in (0.05, 0.2, 0.5, 0.8, 1.0) for w in (1e-3, 1e-1, 1.0, 10.0, 1e3)
@@ -64,10 +65,10 @@ def test_multisine_sector_continuity_symmetry(alpha, omega_h, k_h, amps, phases,
     u, ee = sim.u, sim.e
     assert np.all(u * ee >= -tol * scale)  # same sign as e
     assert np.all(np.abs(u) <= k_h * np.abs(ee) + tol)  # |u| <= k_h |e|
-    # continuity: no step larger than the largest rate allows
+    # continuity: no step larger than the largest rate of either mode allows
     h = t[1] - t[0]
-    rate = max(k_h * np.max(np.abs(np.gradient(ee, h))),
-               omega_h * np.max(np.abs(np.diff(u)[sim.mode[1:] == INTEGRATOR] / h), initial=0))
+    rate = max(k_h * np.max(np.abs(spectral_derivative(e, h, 1.0))),
+               omega_h * np.max(np.abs(spectral_derivative(e, h, 1.0 - alpha))))
     assert np.max(np.abs(np.diff(u))) <= 1.05 * rate * h + tol
     if odd_only:  # half-wave symmetric input: u(t + T/2) = -u(t) in the second period
         second = u[n:]

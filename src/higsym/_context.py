@@ -2,7 +2,8 @@
 
 In the manner of mpmath's contexts (DESIGN.md, "Style"): :data:`FLOAT64` evaluates with
 numpy ufuncs on float64 arrays, :data:`MP` with mpmath at the current working precision
-on scalars. ``where`` selects without branching for numpy, with a plain ``if`` for mpmath.
+on scalars. ``where`` selects without branching for numpy, with a plain ``if`` for mpmath; pi comes
+from :func:`pi`, since mpmath's depends on the working precision.
 """
 
 from __future__ import annotations
@@ -20,11 +21,7 @@ FLOAT64 = SimpleNamespace(
     log=np.log,
     exp=np.exp,
     expm1=np.expm1,
-    sqrt=np.sqrt,
-    pi=np.pi,
     where=np.where,
-    one=1.0,
-    zero=0.0,
 )
 
 MP = SimpleNamespace(
@@ -35,11 +32,7 @@ MP = SimpleNamespace(
     log=lambda x: mpmath.log(x),
     exp=lambda x: mpmath.exp(x),
     expm1=lambda x: mpmath.expm1(x),
-    sqrt=lambda x: mpmath.sqrt(x),
-    pi=None,  # read mpmath.mp.pi at call time: it depends on the working precision
     where=lambda c, a, b: a if c else b,
-    one=None,
-    zero=None,
 )
 
 
