@@ -29,31 +29,34 @@ from ._context import FLOAT64, MP, pi
 from .switching import angles, normalized_terms
 
 
-def _elementary(ctx: SimpleNamespace, k, theta, flip):
-    """``(sigma_k, kappa_k)`` for ``k >= 1`` from the reduced angle ``theta`` (gamma or delta)."""
-    s = ctx.sin(k * theta) / k
-    half_s = ctx.sin(k * theta / 2)
-    half_c = ctx.cos(k * theta / 2)
-    odd = (k % 2) == 1
-    sigma = ctx.where(flip & ~odd if ctx is FLOAT64 else (flip and not odd), -s, s)
-    kappa_sq = ctx.where(flip & odd if ctx is FLOAT64 else (flip and odd), half_c * half_c, half_s * half_s)
-    return sigma, 2 * kappa_sq / k
-
-
 def kernel(ctx: SimpleNamespace, n, pc, K, Q):
-    """``(a_n, b_n)/(k_h*e_hat)`` for odd ``n`` from the normalized terms of :mod:`higsym.switching`."""
+    """``(a_n, b_n)/(k_h*e_hat)`` for odd ``n`` from the normalized terms of :mod:`higsym.switching`.
+
+    The half angles ``k*theta/2`` for ``k = n - 1, n + 1`` come from those of ``n`` and 1 by the
+    addition theorems, so each ``(n, omega)`` costs two trigonometric evaluations; every
+    ``kappa`` is a square of a half-angle sine or cosine, so none cancels for small angles.
+    """
     gamma, delta, _ = angles(ctx, K, Q)
     half = pi(ctx) / 2
     flip = gamma > half
     theta = ctx.where(flip, delta, gamma)
-    s_n, k_n = _elementary(ctx, n, theta, flip)
-    s_p, k_p = _elementary(ctx, n + 1, theta, flip)
+    sn, cn = ctx.sin(n * theta / 2), ctx.cos(n * theta / 2)
+    s1, c1 = ctx.sin(theta / 2), ctx.cos(theta / 2)
+    sm, cm = sn * c1 - cn * s1, cn * c1 + sn * s1  # k = n - 1 (even)
+    sp, cp = sn * c1 + cn * s1, cn * c1 - sn * s1  # k = n + 1 (even)
     one = n == 1
-    # k = n - 1 is 0 for n = 1: sigma_0 = gamma, kappa_0 = 0 (n - 1 replaced by 1 to stay finite)
-    s_m, k_m = _elementary(ctx, ctx.where(one, 1, n - 1), theta, flip)
-    k_m = ctx.where(one, 0 * k_m, k_m)
+    m_safe = ctx.where(one, 1, n - 1)
+    # sigma_k = sin(k*gamma)/k, with sin(k*gamma) = (-1)**(k+1)*sin(k*delta) when flipped
+    even_sign = ctx.where(flip, -1, 1)
+    s_n = 2 * sn * cn / n
+    s_p = even_sign * 2 * sp * cp / (n + 1)
+    s_m = ctx.where(one, gamma, even_sign * 2 * sm * cm / m_safe)  # sigma_0 = gamma
+    # kappa_k = 2*sin(k*gamma/2)**2/k: for odd k and flipped, 2*cos(k*delta/2)**2/k
+    k_n = ctx.where(flip, 2 * cn * cn, 2 * sn * sn) / n
+    k_p = 2 * sp * sp / (n + 1)
+    k_m = ctx.where(one, 0 * sm, 2 * sm * sm / m_safe)  # kappa_0 = 0
     two_over_pi = 1 / half
-    a = two_over_pi * (K * (s_n - (ctx.where(one, gamma, s_m) + s_p) / 2) - Q * (k_p - k_m) / 2)
+    a = two_over_pi * (K * (s_n - (s_m + s_p) / 2) - Q * (k_p - k_m) / 2)
     # b_1 = 1 - Q*gamma/pi + ...: rewritten near gamma = pi as rho*cos(phi) + Q*delta/pi
     base = ctx.where(flip, pc + Q * delta / pi(ctx), 1 - Q * gamma / pi(ctx))
     b_rest = two_over_pi * (K * (k_n - (k_m + k_p) / 2) + Q * s_p / 2)
@@ -90,13 +93,13 @@ def coefficients(alpha: Any, omega_h: Any, k_h: Any, n: Any, omega: Any, e_hat: 
     if dps is None:
         w = _params.check_positive("omega", omega)
         eh = _params.check_positive("e_hat", e_hat)
-        n_b, w_b, eh_b = np.broadcast_arrays(n_arr, w, eh)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            pc, K, Q = normalized_terms(FLOAT64, a_, wh, kh, w_b)
+            # the per-frequency terms are computed once per omega, then broadcast against n
+            pc, K, Q = normalized_terms(FLOAT64, a_, wh, kh, w)
             _params.finite_or_raise("rho = omega_h/(k_h*omega**alpha)", K)
-            odd = (n_b % 2) == 1
-            a, b = kernel(FLOAT64, np.where(odd, n_b, 1), pc, K, Q)
-            scale = kh * eh_b
+            odd = (n_arr % 2) == 1
+            a, b = kernel(FLOAT64, np.where(odd, n_arr, 1), pc, K, Q)
+            scale = kh * eh
             a = np.where(odd, a * scale, 0.0)
             b = np.where(odd, b * scale, 0.0)
         _params.finite_or_raise("a_n, b_n", a)
