@@ -129,6 +129,16 @@ def guard_positive_mp(name: str, arr: np.ndarray) -> None:
             raise ValueError(f"{name} must be positive and finite (0 < {name} < inf); got {v}")
 
 
+def check_model(alpha: Any, omega_h: Any, k_h: Any) -> tuple[float, float, float]:
+    """``(alpha, omega_h, k_h)`` validated, as float64: ``0 <= alpha <= 1``, ``omega_h, k_h > 0``."""
+    return check_alpha(alpha), check_positive_scalar("omega_h", omega_h), check_positive_scalar("k_h", k_h)
+
+
+def model_to_mpf(alpha: Any, omega_h: Any, k_h: Any) -> tuple[mpmath.mpf, mpmath.mpf, mpmath.mpf]:
+    """``(alpha, omega_h, k_h)`` as mpmath numbers at the current precision, exactly as given."""
+    return to_mpf("alpha", alpha), to_mpf("omega_h", omega_h), to_mpf("k_h", k_h)
+
+
 def finite_or_raise(what: str, arr: np.ndarray) -> np.ndarray:
     """Refuse a float64 result that over- or underflowed instead of returning inf/NaN."""
     if not np.all(np.isfinite(arr)):
@@ -139,5 +149,5 @@ def finite_or_raise(what: str, arr: np.ndarray) -> np.ndarray:
 
 __all__ = [
     "as_float_array", "check_positive", "check_alpha", "check_fraction", "check_positive_scalar",
-    "check_harmonic", "check_dps", "to_mpf", "to_mpf_array", "guard_positive_mp", "finite_or_raise",
+    "check_harmonic", "check_dps", "check_model", "model_to_mpf", "to_mpf", "to_mpf_array", "guard_positive_mp", "finite_or_raise",
 ]

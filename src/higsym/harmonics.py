@@ -86,9 +86,7 @@ def coefficients(alpha: Any, omega_h: Any, k_h: Any, n: Any, omega: Any, e_hat: 
     -38.15
     """
     dps = _params.check_dps(dps)
-    a_ = _params.check_alpha(alpha)
-    wh = _params.check_positive_scalar("omega_h", omega_h)
-    kh = _params.check_positive_scalar("k_h", k_h)
+    a_, wh, kh = _params.check_model(alpha, omega_h, k_h)
     n_arr = _params.check_harmonic(n)
     if dps is None:
         w = _params.check_positive("omega", omega)
@@ -119,7 +117,7 @@ def _guard_digits(n_max: int, theta: float) -> int:
 
 def _coefficients_mp(alpha, omega_h, k_h, n_arr, omega, e_hat, dps):
     with mpmath.workdps(30):
-        a0, wh0, kh0 = (_params.to_mpf(nm, v) for nm, v in (("alpha", alpha), ("omega_h", omega_h), ("k_h", k_h)))
+        a0, wh0, kh0 = _params.model_to_mpf(alpha, omega_h, k_h)
         w0 = _params.to_mpf_array("omega", omega)
         e0 = _params.to_mpf_array("e_hat", e_hat)
         _params.guard_positive_mp("omega", w0)
@@ -138,7 +136,7 @@ def _coefficients_mp(alpha, omega_h, k_h, n_arr, omega, e_hat, dps):
             g0, d0, _ = angles(MP, K0, Q0)
         theta = float(min(g0, d0)) if g0 > 0 else 1.0
         with mpmath.workdps(dps + _guard_digits(nn, theta)):
-            a_, wh, kh = (_params.to_mpf(nm, v) for nm, v in (("alpha", alpha), ("omega_h", omega_h), ("k_h", k_h)))
+            a_, wh, kh = _params.model_to_mpf(alpha, omega_h, k_h)
             w = _params.to_mpf("omega", w_b[idx])
             eh = _params.to_mpf("e_hat", e_b[idx])
             pc, K, Q = normalized_terms(MP, a_, wh, kh, w)

@@ -41,11 +41,7 @@ class FractionalHIGS:
     _float: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_float", (
-            _params.check_alpha(self.alpha),
-            _params.check_positive_scalar("omega_h", self.omega_h),
-            _params.check_positive_scalar("k_h", self.k_h),
-        ))
+        object.__setattr__(self, "_float", _params.check_model(self.alpha, self.omega_h, self.k_h))
 
     @property
     def params(self) -> tuple[Any, Any, Any]:

@@ -38,8 +38,8 @@ def steady_state_output(alpha: Any, omega_h: Any, k_h: Any, omega: Any, e_hat: A
     mode switches ``0, gamma, pi, pi + gamma, 2*pi``.
     """
     gamma = switching_angle_by_root_finding(alpha, omega_h, k_h, omega, dps=dps)
-    a, wh, kh, w, eh = (_params.to_mpf(nm, v) for nm, v in (
-        ("alpha", alpha), ("omega_h", omega_h), ("k_h", k_h), ("omega", omega), ("e_hat", e_hat)))
+    a, wh, kh = _params.model_to_mpf(alpha, omega_h, k_h)
+    w, eh = _params.to_mpf("omega", omega), _params.to_mpf("e_hat", e_hat)
     cphi, sphi = phase_terms(MP, a)
     amp = eh * wh * mpmath.power(w, -a)  # (omega_h/omega)*omega**(1-alpha)*e_hat
 

@@ -92,8 +92,7 @@ def switching_angle(alpha: Any, omega_h: Any, k_h: Any, omega: Any, dps: int | N
     """
     dps = _params.check_dps(dps)
     if dps is None:
-        a, wh, kh = _params.check_alpha(alpha), _params.check_positive_scalar("omega_h", omega_h), \
-            _params.check_positive_scalar("k_h", k_h)
+        a, wh, kh = _params.check_model(alpha, omega_h, k_h)
         w = _params.check_positive("omega", omega)
         with np.errstate(over="ignore", invalid="ignore"):
             _, K, Q = normalized_terms(FLOAT64, a, wh, kh, w)
@@ -105,8 +104,7 @@ def switching_angle(alpha: Any, omega_h: Any, k_h: Any, omega: Any, dps: int | N
 
 def regime(alpha: Any, omega_h: Any, k_h: Any, omega: Any):
     """The regime's name (see the module docstring), a str or an array of str."""
-    a, wh, kh = _params.check_alpha(alpha), _params.check_positive_scalar("omega_h", omega_h), \
-        _params.check_positive_scalar("k_h", k_h)
+    a, wh, kh = _params.check_model(alpha, omega_h, k_h)
     w = _params.check_positive("omega", omega)
     with mpmath.workdps(30):
         # the regime is decided exactly enough with mpmath: Q = 1 - rho*cos(phi) may cancel in float64
@@ -124,8 +122,7 @@ def regime_boundary_frequency(alpha: Any, omega_h: Any, k_h: Any, dps: int | Non
     Raises ``ValueError`` when float64 cannot represent ``omega_b`` (pass ``dps``).
     """
     dps = _params.check_dps(dps)
-    a = _params.check_alpha(alpha)
-    wh, kh = _params.check_positive_scalar("omega_h", omega_h), _params.check_positive_scalar("k_h", k_h)
+    a, wh, kh = _params.check_model(alpha, omega_h, k_h)
     if a == 0:
         return float("inf") if wh >= kh else 0.0
     if dps is None:
@@ -158,12 +155,11 @@ def switching_angle_by_root_finding(alpha: Any, omega_h: Any, k_h: Any, omega: A
     decided from the slope at 0 (the third condition of ``F_2``).
     """
     dps = _params.check_dps(dps)
-    _params.check_alpha(alpha)
-    for name, v in (("omega_h", omega_h), ("k_h", k_h), ("omega", omega)):
-        _params.check_positive_scalar(name, v)
+    _params.check_model(alpha, omega_h, k_h)
+    _params.check_positive_scalar("omega", omega)
     with mpmath.workdps(2 * dps + 20):
-        a, wh, kh, w = (_params.to_mpf(nm, v) for nm, v in
-                        (("alpha", alpha), ("omega_h", omega_h), ("k_h", k_h), ("omega", omega)))
+        a, wh, kh = _params.model_to_mpf(alpha, omega_h, k_h)
+        w = _params.to_mpf("omega", omega)
         rho = (wh / kh) * mpmath.power(w, -a)
         cphi, sphi = phase_terms(MP, a)
         slope0 = rho * cphi - 1  # d(residual)/dgamma at 0, = -Q
@@ -186,11 +182,9 @@ def switching_angle_by_root_finding(alpha: Any, omega_h: Any, k_h: Any, omega: A
 
 def _map_mp(fn, alpha, omega_h, k_h, omega, dps: int, guard: int = 15):
     """Evaluate ``fn(alpha, omega_h, k_h, omega)`` in mpmath over a broadcast omega; round to dps."""
-    _params.check_alpha(alpha)
-    _params.check_positive_scalar("omega_h", omega_h)
-    _params.check_positive_scalar("k_h", k_h)
+    _params.check_model(alpha, omega_h, k_h)
     with mpmath.workdps(dps + guard):
-        a, wh, kh = (_params.to_mpf(nm, v) for nm, v in (("alpha", alpha), ("omega_h", omega_h), ("k_h", k_h)))
+        a, wh, kh = _params.model_to_mpf(alpha, omega_h, k_h)
         w = _params.to_mpf_array("omega", omega)
         _params.guard_positive_mp("omega", w)
         out = np.vectorize(lambda x: fn(a, wh, kh, x), otypes=[object])(w)
