@@ -46,3 +46,14 @@ def test_import_does_not_import_sympy_or_scipy():
     code = "import sys, higsym; print('sympy' in sys.modules, 'scipy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
+
+
+def test_verify_quick_prints_the_table(capsys):
+    assert main(["verify", "--quick"]) == 0
+    out = capsys.readouterr().out
+    assert "float64 vs quadrature" in out and "FAILED" not in out
+
+
+def test_emit_check_passes_on_the_checked_in_code(capsys):
+    assert main(["emit", "--check"]) == 0
+    assert capsys.readouterr().out == ""

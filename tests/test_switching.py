@@ -33,7 +33,8 @@ def test_float64_gamma_matches_mpmath(p):
     # |dgamma/dlog(rho)| = 2K/(K**2 + Q**2); float64 log(rho) carries an error ~ eps*(1 + |log terms|)
     rho = wh / kh * w ** -alpha
     K, Q = rho * np.sin(np.pi * alpha / 2), 1 - rho * np.sin(np.pi * (1 - alpha) / 2)
-    cond = 2 / (K + Q * (Q / K)) if K > 0 else 0.0  # 2K/(K^2 + Q^2) without underflow
+    with np.errstate(over="ignore"):  # Q/K overflows for subnormal K: the conditioning is then 0
+        cond = 2 / (K + Q * (Q / K)) if K > 0 else 0.0  # 2K/(K^2 + Q^2) without underflow
     tol = 4 * np.finfo(float).eps * (abs(ref) + cond * (1 + abs(alpha * np.log(w)) + abs(np.log(wh / kh))))
     assert abs(g - ref) <= tol
 

@@ -83,6 +83,14 @@ def _cmd_errata(ns: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_verify(ns: argparse.Namespace) -> int:
+    from .verification import verify
+
+    report = verify(simulator=not ns.quick, fail_fast=False, progress=lambda m: print(m, file=sys.stderr))
+    sys.stdout.write(report.table())
+    return 0 if report.passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="higsym", description="Frequency-domain analysis of (fractional-order) HIGS.")
     p.add_argument("--version", action="version", version=f"higsym {__version__}")
@@ -99,6 +107,13 @@ def build_parser() -> argparse.ArgumentParser:
     er.add_argument("--format", default="text", help="text, json or markdown")
     er.add_argument("--label", default=None, help="only this equation label (e.g. a1b1)")
     er.set_defaults(func=_cmd_errata)
+    em = sub.add_parser("emit", help="regenerate src/higsym/_generated and derivations/latex (source checkout)")
+    em.add_argument("--check", action="store_true", help="exit 1 with a diff if a checked-in file differs")
+    em.set_defaults(func=lambda ns: __import__("higsym.symbolic.emit", fromlist=["main"]).main(
+        ["--check"] if ns.check else []))
+    ve = sub.add_parser("verify", help="re-run the verification gate of the generated code and print the table")
+    ve.add_argument("--quick", action="store_true", help="quadrature routes only (no simulator)")
+    ve.set_defaults(func=_cmd_verify)
     r = sub.add_parser("reproduce", help="regenerate the paper's results into a folder")
     r.add_argument("--out", default="out", help="output folder (default ./out)")
     r.set_defaults(func=lambda ns: __import__("higsym.reproduce", fromlist=["main"]).main(ns.out))

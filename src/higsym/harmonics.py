@@ -1,18 +1,17 @@
 """Harmonic coefficients ``a_n``, ``b_n``, the HOSIDF ``N_n`` and the describing function.
 
-The closed form is the reduced one derived in :mod:`higsym.symbolic.harmonics`
-(``coefficients_reduced``; equal to the paper's route, eq. ``eq:anbn`` with ``a1b1``,
-corrected): for odd ``n``, normalized by ``k_h*e_hat``,
+The closed form is the one derived in :mod:`higsym.symbolic.harmonics` (eq. ``eq:anbn``
+with ``a1b1``, corrected), rewritten without cancellation in :mod:`higsym.symbolic.codegen`
+and emitted to :mod:`higsym._generated` by ``derivations/generate.py``; the emitted code
+ships with its verification record (``_generated/verification.json``). For odd ``n``,
+normalized by ``k_h*e_hat``,
 
     ``a_n = (2/pi)*[K*(sigma_n - (sigma_{n-1} + sigma_{n+1})/2) - Q*(kappa_{n+1} - kappa_{n-1})/2]``
     ``b_n = [n = 1] + (2/pi)*[K*(kappa_n - (kappa_{n-1} + kappa_{n+1})/2) - Q*(sigma_{n-1} - sigma_{n+1})/2]``
 
 with ``sigma_k = sin(k*gamma)/k``, ``kappa_k = (1 - cos(k*gamma))/k`` (``sigma_0 = gamma``,
-``kappa_0 = 0``); even harmonics vanish (half-wave symmetry). For ``gamma > pi/2`` the
-elementary integrals are evaluated from ``delta = pi - gamma`` (``sin(k*gamma) =
-(-1)**(k+1)*sin(k*delta)``), and ``kappa_k = 2*sin(k*gamma/2)**2/k``, so no term loses digits
-as gamma approaches 0 or pi; at ``n = 1`` the cancelling pair ``1 - Q*gamma/pi`` becomes
-``rho*cos(phi) + Q*delta/pi``. ``import higsym`` never imports SymPy: this module is numbers only.
+``kappa_0 = 0``); even harmonics vanish (half-wave symmetry). ``import higsym`` never
+imports SymPy: this module is numbers only.
 """
 
 from __future__ import annotations
@@ -29,38 +28,41 @@ from ._context import FLOAT64, MP, pi
 from .switching import angles, normalized_terms
 
 
-def kernel(ctx: SimpleNamespace, n, pc, K, Q):
+def generated_kernels():
+    """``(kernel_numpy, kernel_mpmath)`` of :mod:`higsym._generated`, imported on first use.
+
+    Imported lazily so that the emitter can regenerate a missing or broken copy.
+    """
+    from ._generated import kernel_mpmath, kernel_numpy
+
+    return kernel_numpy, kernel_mpmath
+
+
+def kernel(ctx: SimpleNamespace, n, pc, K, Q, generated=None):
     """``(a_n, b_n)/(k_h*e_hat)`` for odd ``n`` from the normalized terms of :mod:`higsym.switching`.
 
-    The half angles ``k*theta/2`` for ``k = n - 1, n + 1`` come from those of ``n`` and 1 by the
-    addition theorems, so each ``(n, omega)`` costs two trigonometric evaluations; every
-    ``kappa`` is a square of a half-angle sine or cosine, so none cancels for small angles.
+    Evaluates the emitted code of :mod:`higsym._generated` (``generated`` substitutes another
+    pair of modules, as the verification gate does for freshly emitted code). The branch
+    (``theta = gamma``, ``f = 1`` or ``theta = pi - gamma``, ``f = -1``) is chosen per
+    frequency, so the per-frequency terms are computed once and broadcast against ``n``.
     """
     gamma, delta, _ = angles(ctx, K, Q)
-    half = pi(ctx) / 2
-    flip = gamma > half
+    flip = gamma > pi(ctx) / 2
     theta = ctx.where(flip, delta, gamma)
-    sn, cn = ctx.sin(n * theta / 2), ctx.cos(n * theta / 2)
-    s1, c1 = ctx.sin(theta / 2), ctx.cos(theta / 2)
-    sm, cm = sn * c1 - cn * s1, cn * c1 + sn * s1  # k = n - 1 (even)
-    sp, cp = sn * c1 + cn * s1, cn * c1 - sn * s1  # k = n + 1 (even)
+    f = ctx.where(flip, -1.0, 1.0)
+    if ctx is MP:
+        mod = (generated or generated_kernels())[1]
+        if n == 1:
+            return mod.first(K, Q, pc, gamma, delta, theta, f)
+        return mod.odd(mpmath.mpf(n), K, Q, theta, f)
+    mod = (generated or generated_kernels())[0]
     one = n == 1
-    m_safe = ctx.where(one, 1, n - 1)
-    # sigma_k = sin(k*gamma)/k, with sin(k*gamma) = (-1)**(k+1)*sin(k*delta) when flipped
-    even_sign = ctx.where(flip, -1, 1)
-    s_n = 2 * sn * cn / n
-    s_p = even_sign * 2 * sp * cp / (n + 1)
-    s_m = ctx.where(one, gamma, even_sign * 2 * sm * cm / m_safe)  # sigma_0 = gamma
-    # kappa_k = 2*sin(k*gamma/2)**2/k: for odd k and flipped, 2*cos(k*delta/2)**2/k
-    k_n = ctx.where(flip, 2 * cn * cn, 2 * sn * sn) / n
-    k_p = 2 * sp * sp / (n + 1)
-    k_m = ctx.where(one, 0 * sm, 2 * sm * sm / m_safe)  # kappa_0 = 0
-    two_over_pi = 1 / half
-    a = two_over_pi * (K * (s_n - (s_m + s_p) / 2) - Q * (k_p - k_m) / 2)
-    # b_1 = 1 - Q*gamma/pi + ...: rewritten near gamma = pi as rho*cos(phi) + Q*delta/pi
-    base = ctx.where(flip, pc + Q * delta / pi(ctx), 1 - Q * gamma / pi(ctx))
-    b_rest = two_over_pi * (K * (k_n - (k_m + k_p) / 2) + Q * s_p / 2)
-    b = ctx.where(one, base + b_rest, b_rest - two_over_pi * Q * s_m / 2)
+    a1, b1 = mod.first(K, Q, pc, gamma, delta, theta, f)  # per frequency only
+    if np.all(one):
+        return a1 + 0 * n, b1 + 0 * n
+    a, b = mod.odd(np.where(one, 3, n), K, Q, theta, f)
+    if np.any(one):
+        a, b = np.where(one, a1, a), np.where(one, b1, b)
     return a, b
 
 
@@ -165,4 +167,4 @@ def describing_function(alpha: Any, omega_h: Any, k_h: Any, omega: Any, dps: int
     return hosidf(alpha, omega_h, k_h, 1, omega, dps)
 
 
-__all__ = ["kernel", "coefficients", "hosidf", "describing_function"]
+__all__ = ["generated_kernels", "kernel", "coefficients", "hosidf", "describing_function"]

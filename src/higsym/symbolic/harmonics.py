@@ -78,7 +78,30 @@ def _to_basis(expr: sp.Expr) -> sp.Expr:
         elif k.could_extract_minus_sign():
             k = -k
         result += coeff * (sigma(k) if isinstance(f, sp.cos) else kappa(k))
-    return sp.collect(sp.expand(result), [K, Q], evaluate=True)
+    return sp.collect(sp.expand(result), [K_n, Q_n], evaluate=True)
+
+
+#: ``K``, ``Q`` normalized by ``k_h*e_hat`` (the numerical kernel's variables)
+K_n, Q_n = sp.symbols("K Q", real=True)
+
+
+@lru_cache(maxsize=None)
+def coefficients_normalized(harmonic: int | None = None) -> tuple[sp.Expr, sp.Expr]:
+    """``(a_n, b_n)/(k_h*e_hat)`` in the ``sigma``/``kappa`` basis, linear in the symbols ``K_n``, ``Q_n``.
+
+    ``h(tau)/(k_h*e_hat) = K_n*(1 - cos(tau)) - Q_n*sin(tau)`` (checked against
+    :func:`higsym.symbolic.model.integrator_minus_gain`); ``n = 1`` adds the gain branch
+    over the whole half-wave, ``b_1 += 1``.
+    """
+    nn = n if harmonic is None else sp.Integer(harmonic)
+    h = K_n * (1 - sp.cos(tau)) - Q_n * sp.sin(tau)
+    if sp.expand(integrator_minus_gain() - k_h * e_hat * h.subs({K_n: K / (k_h * e_hat), Q_n: Q / (k_h * e_hat)})) != 0:
+        raise ArithmeticError("h(tau) is not K*(1 - cos) - Q*sin")
+    a = 2 / sp.pi * _to_basis(h * sp.cos(nn * tau))
+    b = 2 / sp.pi * _to_basis(h * sp.sin(nn * tau))
+    if harmonic == 1:
+        b = b + 1  # the gain branch over the full half-wave: only n = 1 survives
+    return a, b
 
 
 @lru_cache(maxsize=None)
@@ -88,16 +111,9 @@ def coefficients_reduced(harmonic: int | None = None) -> tuple[sp.Expr, sp.Expr]
     ``K`` and ``Q`` stay as the expressions of :mod:`higsym.symbolic.symbols`; the result
     is linear in them with rational coefficients of the elementary integrals.
     """
-    nn = n if harmonic is None else sp.Integer(harmonic)
-    h = sp.Symbol("K_") * (1 - sp.cos(tau)) - sp.Symbol("Q_") * sp.sin(tau)
-    if sp.expand(integrator_minus_gain() - h.subs({sp.Symbol("K_"): K, sp.Symbol("Q_"): Q})) != 0:
-        raise ArithmeticError("h(tau) is not K*(1 - cos) - Q*sin")
-    a = 2 / sp.pi * _to_basis(h * sp.cos(nn * tau))
-    b = 2 / sp.pi * _to_basis(h * sp.sin(nn * tau))
-    if harmonic == 1:
-        b = b + k_h * e_hat  # the gain branch over the full half-wave: only n = 1 survives
-    subs = {sp.Symbol("K_"): K, sp.Symbol("Q_"): Q}
-    return a.subs(subs), b.subs(subs)
+    a, b = coefficients_normalized(harmonic)
+    scale = {K_n: K / (k_h * e_hat), Q_n: Q / (k_h * e_hat)}
+    return sp.expand(k_h * e_hat * a.subs(scale)), sp.expand(k_h * e_hat * b.subs(scale))
 
 
 def evaluate_basis(expr: sp.Expr) -> sp.Expr:
@@ -142,7 +158,7 @@ def harmonics_vanish_for_even_n() -> sp.Expr:
 
 
 __all__ = [
-    "sigma", "kappa", "coefficients_direct", "coefficients_reduced", "evaluate_basis", "hosidf",
+    "sigma", "kappa", "K_n", "Q_n", "coefficients_direct", "coefficients_normalized", "coefficients_reduced", "evaluate_basis", "hosidf",
     "describing_function_alpha1", "hdf_corrected", "harmonics_vanish_for_even_n", "P", "omega", "phi",
     "gain_output",
 ]

@@ -1,0 +1,165 @@
+"""The verification gate of the emitted harmonic kernel (DESIGN.md, "Three independent routes").
+
+A kernel (the pair of modules in :mod:`higsym._generated`, or a freshly emitted pair that
+is not yet written) is checked on a recorded grid that covers every regime and both
+branches of the kernel:
+
+* against route 2, :mod:`higsym.quadrature` (mpmath Gauss-Legendre quadrature of the
+  model's piecewise output at 40 digits, gamma by root finding), for odd ``n <= 101``: the
+  float64 module and the mpmath module (at 50 digits);
+* against route 3, :mod:`higsym.simulator` (the time-domain simulator's steady-state FFT),
+  for odd ``n <= 25``.
+
+Errors are relative to ``|N_1|`` at the grid point. ``derivations/generate.py`` writes
+nothing when a check fails; ``higsym verify`` re-runs the checks on the installed package.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from dataclasses import asdict, dataclass, field
+from types import ModuleType
+from typing import Callable
+
+import mpmath
+import numpy as np
+
+from . import quadrature
+from ._context import FLOAT64, MP
+from .harmonics import generated_kernels, kernel
+from .switching import normalized_terms, regime
+
+#: the recorded grid: (alpha, omega_h, k_h, omega) and what each point covers
+GRID = (
+    ("0.5", "1", "1", "0.1", "gain regime (u = k_h*e)"),
+    ("0.5", "1", "1", "0.55", "gamma near 0, just above the regime boundary 0.5"),
+    ("0.68", "1", "1", "100", "the paper's design point, gamma < pi/2"),
+    ("1", "1", "1", "1", "HIGS at gamma = pi/2, where the kernel changes branch"),
+    ("0.5", "0.3", "1", "1", "gamma > pi/2 (delta branch)"),
+    ("1", "1", "1", "1000", "HIGS, gamma near pi"),
+    ("0.05", "1", "1", "10", "alpha near 0"),
+    ("0", "0.5", "1", "2", "alpha = 0, integrator regime (gamma = pi)"),
+    ("0.8", "3", "0.5", "7", "omega_h != k_h"),
+)
+QUADRATURE_N_MAX = 101
+SIMULATOR_N_MAX = 25
+SIMULATOR_SAMPLES = 2**18
+TOLERANCES = {"float64 vs quadrature": 1e-13, "mpmath(50) vs quadrature(40)": 1e-35, "float64 vs simulator": 1e-7}
+
+
+class VerificationFailed(ArithmeticError):
+    """A check of the gate exceeded its tolerance."""
+
+
+@dataclass
+class Report:
+    """Worst error (relative to ``|N_1|``) per check, with the grid and the software versions."""
+
+    checks: dict = field(default_factory=dict)  # name -> {"worst": float, "tolerance": float, "n_max": int}
+    points: list = field(default_factory=list)
+    versions: dict = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return all(c["worst"] <= c["tolerance"] for c in self.checks.values())
+
+    def table(self) -> str:
+        rows = [f"{'check':<30} {'n_max':>5} {'worst/|N_1|':>12} {'tolerance':>10}  result"]
+        for name, c in self.checks.items():
+            ok = "ok" if c["worst"] <= c["tolerance"] else "FAILED"
+            rows.append(f"{name:<30} {c['n_max']:>5} {c['worst']:>12.3e} {c['tolerance']:>10.0e}  {ok}")
+        rows.append(f"grid: {len(self.points)} points (" + ", ".join(p["covers"] for p in self.points) + ")")
+        return "\n".join(rows) + "\n"
+
+    def to_json(self, sources_sha256: dict | None = None) -> str:
+        data = asdict(self)
+        data["passed"] = self.passed
+        if sources_sha256 is not None:
+            data["sources_sha256"] = sources_sha256
+        return json.dumps(data, indent=2, sort_keys=True) + "\n"
+
+
+def versions() -> dict:
+    import scipy
+
+    out = {"python": platform.python_version(), "numpy": np.__version__, "mpmath": mpmath.__version__,
+           "scipy": scipy.__version__}
+    try:
+        import sympy
+
+        out["sympy"] = sympy.__version__
+    except ImportError:  # an installed package can be verified without SymPy
+        out["sympy"] = None
+    return out
+
+
+def _kernel_float(modules, alpha, omega_h, k_h, omega, ns):
+    pc, K, Q = normalized_terms(FLOAT64, float(alpha), float(omega_h), float(k_h), np.float64(float(omega)))
+    a, b = kernel(FLOAT64, np.asarray(ns), pc, K, Q, generated=modules)
+    return np.asarray(a) * float(k_h), np.asarray(b) * float(k_h)
+
+
+def _kernel_mp(modules, alpha, omega_h, k_h, omega, ns, dps):
+    with mpmath.workdps(dps):
+        a_, wh, kh, w = (mpmath.mpf(v) for v in (alpha, omega_h, k_h, omega))
+        pc, K, Q = normalized_terms(MP, a_, wh, kh, w)
+        return [tuple(x * kh for x in kernel(MP, k, pc, K, Q, generated=modules)) for k in ns]
+
+
+def _worst(ref, a, b) -> float:
+    n1 = abs(complex(ref[0][1], ref[0][0]))
+    return max(abs(complex(float(rb - bb), float(ra - ab))) for (ra, rb), ab, bb in zip(ref, a, b)) / n1
+
+
+def verify(modules: tuple[ModuleType, ModuleType] | None = None, simulator: bool = True,
+           progress: Callable[[str], None] | None = None, fail_fast: bool = True) -> Report:
+    """Run the gate on ``modules`` (default: the installed :mod:`higsym._generated`).
+
+    Raises :class:`VerificationFailed` at the first check over its tolerance when
+    ``fail_fast``; otherwise returns the report with every check (``report.passed``).
+    """
+    modules = modules or generated_kernels()
+    report = Report(versions=versions())
+    for name, tol in TOLERANCES.items():
+        nmax = SIMULATOR_N_MAX if "simulator" in name else QUADRATURE_N_MAX
+        report.checks[name] = {"worst": 0.0, "tolerance": tol, "n_max": nmax}
+    ns_q = list(range(1, QUADRATURE_N_MAX + 1, 2))
+    ns_s = list(range(1, SIMULATOR_N_MAX + 1, 2))
+
+    def record(name: str, err: float, point: dict) -> None:
+        c = report.checks[name]
+        c["worst"] = max(c["worst"], err)
+        point[name] = err
+        if fail_fast and err > c["tolerance"]:
+            raise VerificationFailed(f"{name}: error {err:.3e}*|N_1| exceeds {c['tolerance']:.0e} at "
+                                     f"alpha={point['alpha']}, omega_h={point['omega_h']}, k_h={point['k_h']}, "
+                                     f"omega={point['omega']}")
+
+    for alpha, omega_h, k_h, omega, covers in GRID:
+        point = {"alpha": alpha, "omega_h": omega_h, "k_h": k_h, "omega": omega, "covers": covers,
+                 "regime": regime(alpha, omega_h, k_h, omega)}
+        ref = quadrature.coefficients(alpha, omega_h, k_h, ns_q, omega, dps=40)
+        a, b = _kernel_float(modules, alpha, omega_h, k_h, omega, ns_q)
+        record("float64 vs quadrature", _worst(ref, a, b), point)
+        mp_ab = _kernel_mp(modules, alpha, omega_h, k_h, omega, ns_q, 50)
+        with mpmath.workdps(40):
+            n1 = abs(mpmath.mpc(ref[0][1], ref[0][0]))
+            err = max(abs(mpmath.mpc(rb - bb, ra - ab)) for (ra, rb), (ab, bb) in zip(ref, mp_ab)) / n1
+        record("mpmath(50) vs quadrature(40)", float(err), point)
+        if simulator:
+            from .model import FractionalHIGS
+            from .simulator import simulated_harmonics
+
+            sim = simulated_harmonics(FractionalHIGS(float(alpha), float(omega_h), float(k_h)), float(omega),
+                                      SIMULATOR_N_MAX, samples=SIMULATOR_SAMPLES)
+            a, b = _kernel_float(modules, alpha, omega_h, k_h, omega, ns_s)
+            ref_sim = [(z.imag, z.real) for z in sim.N[np.asarray(ns_s) - 1]]
+            record("float64 vs simulator", _worst(ref_sim, a, b), point)
+        report.points.append(point)
+        if progress:
+            progress(f"verified {covers}")
+    return report
+
+
+__all__ = ["GRID", "TOLERANCES", "VerificationFailed", "Report", "verify", "versions"]
