@@ -40,15 +40,71 @@ def bench_derivation() -> tuple[str, str]:
     return "cold SymPy derivation of a_n, b_n (general odd n and n = 1)", f"{t:.2f} s"
 
 
+def _piecewise_output(alpha, omega_h, k_h, omega):
+    """float64 steady-state output ``u(tau)`` of eq. ``eq.Fr HIGS TD`` (for the quad and FFT baselines)."""
+    from higsym import switching_angle
+
+    g = float(switching_angle(alpha, omega_h, k_h, omega))
+    phi = np.pi * alpha / 2
+    amp = omega_h * omega ** -alpha
+
+    def u(tau):
+        tau = np.mod(tau, 2 * np.pi)
+        s = np.where(tau < np.pi, 1.0, -1.0)
+        x = np.where(tau < np.pi, tau, tau - np.pi)
+        return s * np.where(x < g, amp * (np.sin(x - phi) + np.sin(phi)), k_h * np.sin(x))
+
+    return u, g
+
+
 def bench_float64() -> list[tuple[str, str]]:
+    """The closed form (1000 omegas x 500 odd n) against scipy quad per coefficient and an FFT of samples."""
+    from scipy.integrate import quad
+
     from higsym import FractionalHIGS
 
-    m = FractionalHIGS(0.68, 1.0, 1.0)
+    alpha, m = 0.68, FractionalHIGS(0.68, 1.0, 1.0)
     w = np.logspace(-3, 3, 1000)[None, :]
     n = np.arange(1, 1000, 2)[:, None]
     t = _best(lambda: m.hosidf(n, w))
-    count = w.size * n.size
-    return [("float64 hosidf, 1000 omegas x 500 odd n", f"{t * 1e3:.1f} ms = {count / t:.3g} N_n/s")]
+    count = 2 * w.size * n.size  # a_n and b_n
+    rate = count / t
+    # quad: a sample of coefficients, each integrated over the pieces of one period
+    sample_w, sample_n = np.logspace(-3, 3, 5), np.arange(1, 1000, 50)
+
+    def quad_all():
+        out = []
+        for wv in sample_w:
+            u, g = _piecewise_output(alpha, 1.0, 1.0, wv)
+            pts = sorted({0.0, g, np.pi, np.pi + g, 2 * np.pi})
+            for k in sample_n:
+                for wvar in ("cos", "sin"):  # quad's own oscillatory weight (QAWO) on each piece
+                    out.append(sum(quad(lambda x: float(u(x)), lo, hi, weight=wvar, wvar=k, limit=200)[0]
+                                   for lo, hi in zip(pts[:-1], pts[1:]) if hi > lo) / np.pi)
+        return out
+
+    t_q = _best(quad_all, repeat=1)
+    quad_rate = 2 * sample_w.size * sample_n.size / t_q
+    ref = m.hosidf(sample_n[:, None], sample_w[None, :])
+    vals = np.array(quad_all()).reshape(sample_w.size, sample_n.size, 2)
+    quad_err = np.max(np.abs(vals[..., 1] + 1j * vals[..., 0] - ref.T) / np.abs(ref[0])[:, None])
+    # FFT of the sampled output: 4096 samples per period resolve n <= 999 (but alias the kinks)
+    M = 4096
+    tau = 2 * np.pi * np.arange(M) / M
+
+    def fft_all():
+        U = np.stack([_piecewise_output(alpha, 1.0, 1.0, wv)[0](tau) for wv in w.ravel()])
+        return 2j * np.fft.rfft(U, axis=1)[:, 1:1000:2] / M
+
+    t_f = _best(fft_all, repeat=2)
+    fft_err = np.max(np.abs(fft_all() - m.hosidf(n, w).T) / np.abs(m.hosidf(1, w).T))
+    return [
+        ("float64 hosidf, 1000 omegas x 500 odd n", f"{t * 1e3:.1f} ms = {rate:.3g} coefficients/s ({rate / 2:.3g} N_n/s)"),
+        ("scipy quad (QAWO cos/sin weight) per coefficient", f"{quad_rate:.3g} coefficients/s: closed form "
+                                                               f"{rate / quad_rate:.3g}x faster; quad error {quad_err:.1e}*|N_1|"),
+        ("FFT of 4096 samples per period, same 1000 x 500", f"{t_f * 1e3:.1f} ms: closed form {t_f / t:.2g}x faster; "
+                                                           f"FFT error {fft_err:.1e}*|N_1|"),
+    ]
 
 
 def bench_mp(dps=50, count=200) -> tuple[str, str]:
@@ -56,7 +112,7 @@ def bench_mp(dps=50, count=200) -> tuple[str, str]:
 
     ns = list(range(1, 2 * count, 2))
     t = _best(lambda: coefficients("0.68", 1, 1, ns, 100, dps=dps), repeat=3)
-    return f"mpmath coefficients at {dps} digits", f"{t / count * 1e6:.0f} us per (a_n, b_n)"
+    return f"mpmath coefficients at {dps} digits", f"{t / count * 1e6:.0f} us per (a_n, b_n) = {2 * count / t:.0f} coefficients/s"
 
 
 def bench_gamma(dps=1000) -> tuple[str, str]:

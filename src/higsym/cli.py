@@ -10,10 +10,8 @@ import mpmath
 import numpy as np
 
 from . import __version__
-from .harmonics import coefficients
 from .switching import regime, switching_angle
-
-MAX_N = 10001
+from .tables import MAX_N
 
 
 class _Parser(argparse.ArgumentParser):
@@ -25,11 +23,12 @@ class _UsageError(Exception):
     pass
 
 
-def _model_args(p: argparse.ArgumentParser) -> None:
+def _model_args(p: argparse.ArgumentParser, many: bool = False) -> None:
     p.add_argument("--alpha", required=True, help="fractional order, 0 <= alpha <= 1 (1 is the HIGS)")
     p.add_argument("--omega-h", required=True, help="integrator frequency omega_h > 0")
     p.add_argument("--k-h", required=True, help="gain k_h > 0")
-    p.add_argument("--omega", required=True, help="input frequency omega > 0 [rad/s]")
+    p.add_argument("--omega", required=True, nargs="+" if many else None,
+                   help="input frequency omega > 0 [rad/s]" + (" (one or more)" if many else ""))
     p.add_argument("--dps", type=int, default=None, help="decimal digits (mpmath); default float64")
 
 
@@ -46,29 +45,30 @@ def _cmd_gamma(ns: argparse.Namespace) -> int:
     return 0
 
 
-def harmonic_rows(alpha, omega_h, k_h, omega, n_max: int, dps: int | None, even: bool = False):
-    """Rows ``(n, a_n, b_n, |N_n|, phase_deg)`` for ``e_hat = 1`` (so ``N_n = b_n + 1j*a_n``)."""
-    if not isinstance(n_max, int) or isinstance(n_max, bool) or not (1 <= n_max <= MAX_N):
-        raise ValueError(f"n_max must be an integer in [1, {MAX_N}]; got {n_max!r}")
-    ns = list(range(1, n_max + 1, 1 if even else 2))
-    a, b = coefficients(alpha, omega_h, k_h, ns, omega, 1, dps=dps)
-    if dps is None:
-        return [(n, float(an), float(bn), float(np.hypot(an, bn)), float(np.degrees(np.arctan2(an, bn))))
-                for n, an, bn in zip(ns, a, b)]
-    rows = []
-    with mpmath.workdps(dps):
-        for n, an, bn in zip(ns, a, b):
-            mag = mpmath.hypot(an, bn)
-            phase = mpmath.degrees(mpmath.atan2(an, bn)) if mag != 0 else mpmath.mpf(0)
-            rows.append((n, an, bn, mag, phase))
-    return rows
+def _table(ns: argparse.Namespace):
+    from .model import FractionalHIGS
+    from .tables import harmonic_table
+
+    return harmonic_table(FractionalHIGS(ns.alpha, ns.omega_h, ns.k_h), ns.omega, ns.n_max, ns.dps, ns.even)
 
 
 def _cmd_harmonics(ns: argparse.Namespace) -> int:
-    rows = harmonic_rows(ns.alpha, ns.omega_h, ns.k_h, ns.omega, ns.n_max, ns.dps, ns.even)
-    lines = ["n,a_n,b_n,abs_N_n,phase_deg"]
-    lines += [",".join([str(r[0])] + [_fmt(x, ns.dps) for x in r[1:]]) for r in rows]
-    sys.stdout.write("\n".join(lines) + "\n")
+    csv = _table(ns).to_csv()
+    sys.stdout.write("".join(line for line in csv.splitlines(True) if not line.startswith("#")))
+    return 0
+
+
+def _cmd_table(ns: argparse.Namespace) -> int:
+    from .tables import FORMATS
+
+    if ns.format not in FORMATS:  # before any work, so that nothing is computed for a typo
+        raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {ns.format!r}")
+    table = _table(ns)
+    if ns.output:
+        table.write(ns.output, ns.format)
+        print(f"wrote {len(table.rows)} rows to {ns.output}", file=sys.stderr)
+    else:
+        sys.stdout.write(table.render(ns.format))
     return 0
 
 
@@ -103,6 +103,13 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--n-max", type=int, required=True, help=f"highest harmonic, 1..{MAX_N}")
     h.add_argument("--even", action="store_true", help="include the (zero) even harmonics")
     h.set_defaults(func=_cmd_harmonics)
+    tb = sub.add_parser("table", help="harmonic table with metadata: CSV, JSON or LaTeX (booktabs)")
+    _model_args(tb, many=True)
+    tb.add_argument("--n-max", type=int, required=True, help=f"highest harmonic, 1..{MAX_N}")
+    tb.add_argument("--even", action="store_true", help="include the (zero) even harmonics")
+    tb.add_argument("--format", default="csv", help="csv (default), json or latex")
+    tb.add_argument("-o", "--output", default=None, help="write to this file (atomically) instead of stdout")
+    tb.set_defaults(func=_cmd_table)
     er = sub.add_parser("errata", help="the paper's misprints with corrections and witnesses")
     er.add_argument("--format", default="text", help="text, json or markdown")
     er.add_argument("--label", default=None, help="only this equation label (e.g. a1b1)")

@@ -12,27 +12,15 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from .cli import harmonic_rows
+from ._io import atomic_write as _atomic_write
 from .model import FractionalHIGS
+from .tables import harmonic_table
 
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def _csv(rows, header) -> bytes:
@@ -61,10 +49,7 @@ def main(out: str = "out") -> int:
     _atomic_write(outdir / "describing_function.csv", _csv(rows, ["alpha", "omega", "abs_N1", "phase_deg"]))
     progress("describing_function.csv: N_1 for alpha in %s, omega_h = k_h = 1" % (ALPHAS,))
 
-    hrows = harmonic_rows("0.68", 1, 1, 100, 101, None)
-    _atomic_write(outdir / "harmonics_alpha0.68_omega100.csv",
-                  _csv([(n, f"{a:.17g}", f"{b:.17g}", f"{m:.17g}", f"{p:.17g}") for n, a, b, m, p in hrows],
-                       ["n", "a_n", "b_n", "abs_N_n", "phase_deg"]))
+    harmonic_table(FractionalHIGS("0.68", 1, 1), 100, 101).write(outdir / "harmonics_alpha0.68_omega100.csv")
     progress("harmonics_alpha0.68_omega100.csv: odd n up to 101")
 
     import matplotlib

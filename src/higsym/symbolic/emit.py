@@ -23,7 +23,6 @@ import difflib
 import hashlib
 import importlib.util
 import json
-import os
 import sys
 import tempfile
 from pathlib import Path
@@ -31,6 +30,7 @@ from types import ModuleType
 
 import sympy as sp
 
+from .._io import atomic_write
 from . import codegen
 from . import harmonics as sh
 from . import model as sm
@@ -111,14 +111,6 @@ def load_modules(files: dict[Path, str]) -> tuple[ModuleType, ModuleType]:
     return mods[0], mods[1]
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
-
 def diff(root: Path, files: dict[Path, str]) -> str:
     """Unified diff of the checked-in files against ``files`` ('' when identical)."""
     out = []
@@ -160,8 +152,9 @@ def emit(root: Path | None = None, files: dict[Path, str] | None = None, simulat
     log(report.table().rstrip())
     record = report.to_json({name: sha256(files[GENERATED / name]) for name in ("kernel_numpy.py", "kernel_mpmath.py")})
     for rel, text in files.items():
-        _atomic_write(root / rel, text)
-    _atomic_write(root / GENERATED / "verification.json", record)
+        (root / rel).parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(root / rel, text)
+    atomic_write(root / GENERATED / "verification.json", record)
     log(f"wrote {len(files) + 1} files under {root}")
     return json.loads(record)
 
