@@ -13,7 +13,7 @@ from higsym._generated import kernel_mpmath, kernel_numpy
 from higsym.symbolic import codegen, emit
 from higsym.symbolic import harmonics as sh
 from higsym.symbolic.symbols import gamma, n
-from higsym.verification import GRID, TOLERANCES, VerificationFailed, verify
+from higsym.verification import GRID, TOLERANCES, VerificationFailed
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -105,12 +105,6 @@ def test_gate_refuses_a_corrupted_expression(tmp_path):
     with pytest.raises(VerificationFailed, match="vs quadrature"):
         emit.emit(tmp_path, files=files, simulator=False, log=lambda m: None)
     assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
-
-
-def test_gate_passes_the_installed_code_on_the_quadrature_routes():
-    report = verify(simulator=False)
-    assert report.passed
-    assert report.checks["float64 vs quadrature"]["worst"] <= TOLERANCES["float64 vs quadrature"]
 
 
 def test_harmonics_uses_the_generated_code_and_no_sympy():

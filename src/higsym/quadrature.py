@@ -68,6 +68,9 @@ def coefficients(alpha: Any, omega_h: Any, k_h: Any, n: Sequence[int], omega: An
         u, pts = steady_state_output(alpha, omega_h, k_h, omega, e_hat, dps=dps + 15)
         nodes = _nodes(mpmath.mp.prec)
         sums = {k: mpmath.mpc(0) for k in ns}
+        order = sorted(sums)
+        steps = [order[0]] + [b - a for a, b in zip(order[:-1], order[1:])]
+        distinct_steps = set(steps)
         for lo, hi in zip(pts[:-1], pts[1:]):
             pieces = max(1, math.ceil(float(hi - lo) * (n_max + 1) / (2 * _PHASE_PER_INTERVAL)))
             width = (hi - lo) / pieces
@@ -79,8 +82,11 @@ def coefficients(alpha: Any, omega_h: Any, k_h: Any, n: Sequence[int], omega: An
                     tau = mid + half * x
                     f = wgt * half * u(tau)
                     z = mpmath.expj(tau)
-                    for k in ns:
-                        sums[k] += f * z**k
+                    zstep = {d: z**d for d in distinct_steps}
+                    zk = f
+                    for k, d in zip(order, steps):  # f*z**k, multiplied up through the sorted k
+                        zk *= zstep[d]
+                        sums[k] += zk
         out = [(s.real / mpmath.pi, s.imag / mpmath.pi) for s in (sums[k] for k in ns)]
     with mpmath.workdps(dps):
         return [(+a, +b) for a, b in out]
