@@ -7,6 +7,7 @@ The numerical API imports numpy, scipy and mpmath only; SymPy lives in
 
 from __future__ import annotations
 
+from .architectures import GeneralizedHIGS, ParallelHIGS, cutoff_omega_h
 from .harmonics import coefficients, describing_function, hosidf
 from .model import HIGS, FractionalHIGS
 from .switching import regime, regime_boundary_frequency, switching_angle
@@ -16,6 +17,9 @@ __version__ = "0.1.0"
 __all__ = [
     "FractionalHIGS",
     "HIGS",
+    "GeneralizedHIGS",
+    "ParallelHIGS",
+    "cutoff_omega_h",
     "coefficients",
     "describing_function",
     "hosidf",

@@ -6,12 +6,18 @@
   ``(j*k*w0)**q``, which for a sine is eq. ``Frsin``.
 * :func:`grunwald_letnikov`: ``D^q`` of a causal signal that starts from rest at ``t[0]``,
   first order in the step, with the whole memory applied by FFT convolution.
+* :func:`fractional_low_pass`: the causal filter ``(1 + s/omega_r)**-order`` of a signal at
+  rest before ``t[0]``: the complementary filter of the generalized HIGS (``order = 1 - alpha``)
+  and, at ``order = 1``, the first-order low-pass filter of architecture b. Exact for the
+  piecewise-linear interpolant of the samples (product integration), so second order in the step.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from scipy.signal import fftconvolve
+from scipy.special import gamma as gamma_fn
+from scipy.special import gammainc
 
 
 
@@ -128,4 +134,54 @@ def grunwald_letnikov(x, h: float, order: float) -> np.ndarray:
     return fftconvolve(x, w)[: x.size] * h ** (-q)
 
 
-__all__ = ["PeriodicSignal", "spectral_derivative", "grunwald_weights", "grunwald_letnikov", "check_samples"]
+def low_pass_weights(order: float, omega_r: float, h: float, count: int, nodes: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """``(A_k, B_k)``, ``k < count``: the moments of the impulse response over ``[k*h, (k+1)*h]``.
+
+    The impulse response of ``(1 + s/omega_r)**-nu`` is ``g(t) = omega_r**nu*t**(nu-1)*exp(-omega_r*t)/Gamma(nu)``;
+    ``A_k = int g``, ``B_k = int g*(t/h - k)`` over the interval. On the first interval
+    (where ``g`` is singular for ``nu < 1``) they come from the regularized incomplete gamma
+    function; on the others, where ``g`` is smooth, from a Gauss-Legendre rule, which avoids
+    the cancellation of differencing incomplete gamma values.
+    """
+    nu = order
+    x, wq = np.polynomial.legendre.leggauss(nodes)
+    s = (x + 1) / 2  # nodes on [0, 1]
+    k = np.arange(1, count)[:, None]
+    tau = (k + s[None, :]) * h
+    g = np.exp(nu * np.log(omega_r) + (nu - 1) * np.log(tau) - omega_r * tau) / gamma_fn(nu)
+    A = np.empty(count)
+    B = np.empty(count)
+    A[1:] = (g * wq[None, :]).sum(axis=1) * h / 2
+    B[1:] = (g * (wq * s)[None, :]).sum(axis=1) * h / 2
+    A[0] = gammainc(nu, omega_r * h)
+    B[0] = nu * gammainc(nu + 1, omega_r * h) / (omega_r * h)
+    return A, B
+
+
+def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray:
+    """``(1 + s/omega_r)**-order`` applied causally to samples ``x(t0 + j*h)`` (at rest before ``t0``).
+
+    ``y_j = int_0^{t_j - t_0} g(t) x(t_j - t) dt`` with ``x`` linear between samples: with the
+    moments of :func:`low_pass_weights`, ``y_j = sum_k x_{j-k}*(A_k - B_k) + x_{j-k-1}*B_k``
+    (``k < j``), applied at once by FFT convolution. ``order = 0`` is the identity, ``order = 1``
+    the first-order low-pass filter ``1/(1 + s/omega_r)``.
+    """
+    q = _check_order(order)
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("x must be finite")
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"h must be positive and finite; got {h!r}")
+    if not (np.isfinite(omega_r) and omega_r > 0):
+        raise ValueError(f"omega_r must be positive and finite (0 < omega_r < inf); got {omega_r!r}")
+    if q == 0:
+        return x.copy()
+    A, B = low_pass_weights(q, float(omega_r), float(h), x.size)
+    y = fftconvolve(x, A - B)[: x.size]
+    y[1:] += fftconvolve(x, B)[: x.size - 1]
+    # the sums stop at k < j: remove the k = j term of the first convolution (x_0 at lag j)
+    y -= x[0] * (A - B)
+    return y
+
+
+__all__ = ["low_pass_weights", "fractional_low_pass", "PeriodicSignal", "spectral_derivative", "grunwald_weights", "grunwald_letnikov", "check_samples"]

@@ -31,8 +31,8 @@ class FractionalHIGS:
     >>> m.regime(10.0)
     'integrator-gain'
     >>> N1 = m.describing_function(1e9)
-    >>> round(abs(N1) * 1e9, 6)
-    1.614308
+    >>> round(float(abs(N1)) * 1e9, 6)      # |1 + 4j/pi|: eq. HDF far above the cut-off
+    1.618993
     """
 
     alpha: Any

@@ -43,7 +43,9 @@ def check_n_max(n_max: Any) -> int:
 
 
 def _model_metadata(model) -> dict:
-    if dataclasses.is_dataclass(model):
+    if hasattr(model, "parameters"):
+        params = {k: str(v) for k, v in model.parameters.items()}
+    elif dataclasses.is_dataclass(model):
         params = {f.name: str(getattr(model, f.name)) for f in dataclasses.fields(model) if f.init}
     else:
         params = {}

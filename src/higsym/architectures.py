@@ -1,0 +1,326 @@
+"""The generalized HIGS of Section III.C: architectures a and b, cut-off tuning, design helpers.
+
+* Architecture a, :class:`GeneralizedHIGS` (the paper's ``\\mathscr{H}``, Fig. ``fig:ArchA``):
+  the fractional-order HIGS followed by the complementary filter
+  ``C(s) = (1 + s/omega_r)**-(1 - alpha)`` (DESIGN.md). The filter is linear and acts on
+  every harmonic of the HIGS output: ``N_n^a(omega) = N_n(omega)*C(j*n*omega)``, hence the
+  text's ``1/n**(1 - alpha)`` attenuation of the harmonics far above ``omega_r``.
+* Architecture b, :class:`ParallelHIGS` (Fig. ``fig:ArchB``, after PI+CI):
+  ``beta*HIGS + (1 - beta)/(1 + s/omega_r)``; the low-pass filter adds to ``N_1`` only, so
+  ``N_n^b = beta*N_n^HIGS`` for ``n >= 3``.
+* :func:`cutoff_omega_h`: the omega_h that puts the cut-off frequency (gamma = pi/2, see
+  :mod:`higsym.symbolic.architectures`) at ``omega_cf``; it reproduces the list of Section IV.
+* :func:`alpha_for_phase`, :func:`beta_for_phase`, :func:`phase_range`: the design helpers.
+
+Architecture a uses the cut-off-tuned ``omega_h`` by default (``omega_h=None``), with
+``omega_cf = omega_r``, as the paper does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import mpmath
+import numpy as np
+
+from . import _params
+from .model import FractionalHIGS
+
+
+def cutoff_omega_h(alpha: Any, k_h: Any = 1.0, omega_cf: Any = 1.0, dps: int | None = None):
+    """``omega_h = k_h*omega_cf**alpha/(cos(pi*alpha/2) + sin(pi*alpha/2))``: gamma(omega_cf) = pi/2.
+
+    Derived in :mod:`higsym.symbolic.architectures`. For ``alpha = 0`` the fractional-order
+    HIGS is the linear gain ``min(omega_h, k_h)`` at every frequency, so no omega_h gives it a
+    cut-off frequency (the paper lists "-"); the formula's limit, ``k_h``, is the value at which
+    the integrator and the gain branch coincide.
+
+    Examples
+    --------
+    >>> [round(cutoff_omega_h(a), 3) for a in (0.1, 0.2, 0.4, 0.7, 0.9, 1)]
+    [0.874, 0.794, 0.716, 0.743, 0.874, 1.0]
+    """
+    dps = _params.check_dps(dps)
+    a = _params.check_alpha(alpha)
+    kh, wcf = _params.check_positive_scalar("k_h", k_h), _params.check_positive_scalar("omega_cf", omega_cf)
+    if dps is None:
+        phi = math.pi * a / 2
+        return kh * wcf**a / (math.cos(phi) + math.sin(phi))
+    with mpmath.workdps(dps + 10):
+        a, kh, wcf = (_params.to_mpf(nm, v) for nm, v in (("alpha", alpha), ("k_h", k_h), ("omega_cf", omega_cf)))
+        phi = mpmath.pi * a / 2
+        r = kh * mpmath.power(wcf, a) / (mpmath.cos(phi) + mpmath.sin(phi))
+    with mpmath.workdps(dps):
+        return +r
+
+
+def complementary_filter(alpha: Any, omega_r: Any, omega: Any, dps: int | None = None):
+    """``C(j*omega) = (1 + j*omega/omega_r)**-(1 - alpha)`` (principal branch; broadcasts)."""
+    if dps is None:
+        w = np.asarray(omega, dtype=float)
+        return (1 + 1j * w / float(omega_r)) ** -(1 - float(alpha))
+    with mpmath.workdps(dps):
+        a, wr = _params.to_mpf("alpha", alpha), _params.to_mpf("omega_r", omega_r)
+        f = lambda x: mpmath.power(1 + 1j * _params.to_mpf("omega", x) / wr, -(1 - a))
+        return f(omega) if np.ndim(omega) == 0 else np.vectorize(f, otypes=[object])(omega)
+
+
+def low_pass(omega_r: Any, omega: Any, dps: int | None = None):
+    """``1/(1 + j*omega/omega_r)``, the linear branch of architecture b (broadcasts)."""
+    return complementary_filter(0, omega_r, omega, dps)
+
+
+@dataclass(frozen=True)
+class GeneralizedHIGS:
+    """Architecture a: :class:`FractionalHIGS` ``(alpha, omega_h, k_h)`` then ``(1 + s/omega_r)**-(1-alpha)``.
+
+    ``omega_h=None`` takes :func:`cutoff_omega_h` ``(alpha, k_h, omega_cf=omega_r)``. At
+    ``alpha = 1`` it is the HIGS; at ``alpha = 0`` a gain followed by ``1/(1 + s/omega_r)``.
+
+    Examples
+    --------
+    >>> H = GeneralizedHIGS(alpha=0.68, omega_r=1)
+    >>> round(float(np.degrees(np.angle(H.describing_function(100.0)))), 2)
+    -56.49
+    """
+
+    alpha: Any
+    omega_h: Any = None
+    k_h: Any = 1.0
+    omega_r: Any = 1.0
+    fr: FractionalHIGS = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        _params.check_positive_scalar("omega_r", self.omega_r)
+        wh = self.omega_h if self.omega_h is not None else cutoff_omega_h(self.alpha, self.k_h, self.omega_r)
+        object.__setattr__(self, "fr", FractionalHIGS(self.alpha, wh, self.k_h))
+
+    @property
+    def parameters(self) -> dict:
+        """The parameters with the effective omega_h (the cut-off-tuned one when ``omega_h=None``)."""
+        return {"alpha": self.alpha, "omega_h": self.fr.omega_h, "k_h": self.k_h, "omega_r": self.omega_r,
+                "omega_h_tuned": self.omega_h is None}
+
+    def hosidf(self, n: Any, omega: Any, dps: int | None = None):
+        """``N_n^a(omega) = N_n(omega)*C(j*n*omega)``; ``n`` and ``omega`` broadcast."""
+        N = self.fr.hosidf(n, omega, dps=dps)
+        if dps is None:
+            return N * complementary_filter(self.alpha, self.omega_r, np.multiply(n, omega))
+        with mpmath.workdps(dps + 10):
+            n_b, w_b = np.broadcast_arrays(np.asarray(n, dtype=object), np.asarray(omega, dtype=object))
+            N_b = np.broadcast_to(np.asarray(N, dtype=object), n_b.shape)
+            out = np.empty(n_b.shape, dtype=object)
+            for idx in np.ndindex(n_b.shape):
+                nw = int(n_b[idx]) * _params.to_mpf("omega", w_b[idx])
+                out[idx] = N_b[idx] * complementary_filter(self.alpha, self.omega_r, nw, dps + 10)
+        with mpmath.workdps(dps):
+            out = np.vectorize(lambda z: +z, otypes=[object])(out)
+        return out[()] if out.ndim == 0 else out
+
+    def describing_function(self, omega: Any, dps: int | None = None):
+        """``N_1^a``: eq. ``Df`` of the fractional-order HIGS times ``C(j*omega)`` (Fig. ``fig.FrHIGS Imp``)."""
+        return self.hosidf(1, omega, dps)
+
+
+@dataclass(frozen=True)
+class ParallelHIGS:
+    """Architecture b: ``beta*HIGS(omega_h, k_h) + (1 - beta)/(1 + s/omega_r)``, ``0 <= beta <= 1``."""
+
+    beta: Any
+    omega_h: Any = 1.0
+    k_h: Any = 1.0
+    omega_r: Any = 1.0
+    higs: FractionalHIGS = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        _params.check_fraction("beta", self.beta)
+        _params.check_positive_scalar("omega_r", self.omega_r)
+        object.__setattr__(self, "higs", FractionalHIGS(1, self.omega_h, self.k_h))
+
+    def hosidf(self, n: Any, omega: Any, dps: int | None = None):
+        """``beta*N_n^HIGS + (1 - beta)*[n = 1]/(1 + j*omega/omega_r)``; ``n`` and ``omega`` broadcast."""
+        N = self.higs.hosidf(n, omega, dps=dps)
+        if dps is None:
+            beta = float(self.beta)
+            lp = low_pass(self.omega_r, omega)
+            return beta * N + (1 - beta) * np.where(np.asarray(n) == 1, lp, 0)
+        with mpmath.workdps(dps):
+            beta = mpmath.mpf(self.beta)
+            n_b, w_b = np.broadcast_arrays(np.asarray(n, dtype=object), np.asarray(omega, dtype=object))
+            N_b = np.broadcast_to(np.asarray(N, dtype=object), n_b.shape)
+            out = np.empty(n_b.shape, dtype=object)
+            for idx in np.ndindex(n_b.shape):
+                lin = low_pass(self.omega_r, w_b[idx], dps) if int(n_b[idx]) == 1 else 0
+                out[idx] = beta * N_b[idx] + (1 - beta) * lin
+            return out[()] if out.ndim == 0 else out
+
+    def describing_function(self, omega: Any, dps: int | None = None):
+        """``N_1^b``."""
+        return self.hosidf(1, omega, dps)
+
+
+@dataclass
+class SimulatedArchitecture:
+    """Steady-state ``N_n`` (index ``n - 1``) of an architecture from the time domain, and the settling used."""
+
+    n: np.ndarray
+    N: np.ndarray
+    periods: int
+    samples_per_period: int
+
+
+def simulated_harmonics(model, omega: float, n_max: int, samples_per_period: int = 4096,
+                        settle: float = 30.0) -> SimulatedArchitecture:
+    """HOSIDF of architecture a or b from a time-domain simulation (route 3 for the architectures).
+
+    The fractional-order HIGS (or HIGS) is simulated by :func:`higsym.simulator.simulate` from
+    the region logic; its periodic steady state is repeated and filtered causally from rest by
+    :func:`higsym.fractional.fractional_low_pass` (``(1 + s/omega_r)**-(1-alpha)``, or the
+    low-pass filter of architecture b applied to the input) for ``settle/omega_r`` seconds,
+    so that the filter's start-up transient has decayed (as ``exp(-settle)``); the FFT of
+    the last period gives ``N_n``.
+    """
+    from .fractional import fractional_low_pass
+    from .simulator import simulate
+
+    w = _params.check_positive_scalar("omega", omega)
+    if isinstance(model, GeneralizedHIGS):
+        core, order, wr, weight = model.fr, 1 - float(model.alpha), float(model.omega_r), None
+    elif isinstance(model, ParallelHIGS):
+        core, order, wr, weight = model.higs, 1.0, float(model.omega_r), float(model.beta)
+    else:
+        raise TypeError(f"model must be a GeneralizedHIGS or a ParallelHIGS; got {type(model).__name__}")
+    M = int(samples_per_period)
+    if not (isinstance(n_max, (int, np.integer)) and 1 <= n_max < M // 2):
+        raise ValueError(f"n_max must be an integer in [1, samples_per_period/2); got {n_max!r}")
+    T = 2 * np.pi / w
+    t = np.arange(M) * (T / M)
+    e = np.sin(w * t)
+    u_core = simulate(core, t, e, method="periodic", periods=2).u[-M:]
+    periods = int(np.ceil(settle / (wr * T))) + 1
+    h = T / M
+    if weight is None:  # architecture a: the filter acts on the HIGS output
+        y = fractional_low_pass(np.tile(u_core, periods), h, order, wr)[-M:]
+    else:  # architecture b: beta*HIGS + (1 - beta)*low-pass filter of the input
+        y = weight * u_core + (1 - weight) * fractional_low_pass(np.tile(e, periods), h, 1.0, wr)[-M:]
+    n = np.arange(1, n_max + 1)
+    return SimulatedArchitecture(n=n, N=2j * np.fft.rfft(y)[n] / M, periods=periods, samples_per_period=M)
+
+
+@dataclass
+class ThirdHarmonicCurves:
+    """Fig. ``fig:3rd``: ``|N_3|`` against the phase of ``N_1`` (degrees) as alpha (a) and beta (b) sweep [0, 1]."""
+
+    parameter: np.ndarray
+    phase_a: np.ndarray
+    n3_a: np.ndarray
+    phase_b: np.ndarray
+    n3_b: np.ndarray
+
+    def at_equal_phase(self, points: int = 400) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(phase, |N_3^a|, |N_3^b|)`` on a common phase grid inside both ranges (linear interpolation)."""
+        lo = max(self.phase_a.min(), self.phase_b.min())
+        hi = min(self.phase_a.max(), self.phase_b.max())
+        ph = np.linspace(lo, hi, points)
+        ia, ib = np.argsort(self.phase_a), np.argsort(self.phase_b)
+        return ph, np.interp(ph, self.phase_a[ia], self.n3_a[ia]), np.interp(ph, self.phase_b[ib], self.n3_b[ib])
+
+
+def third_harmonic_curves(omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0, samples: int = 201) -> ThirdHarmonicCurves:
+    """``|N_3|`` and the phase of ``N_1`` of both architectures over their parameter in [0, 1] at ``omega``."""
+    w = _params.check_positive_scalar("omega", omega)
+    wr = _params.check_positive_scalar("omega_r", omega_r)
+    kh = _params.check_positive_scalar("k_h", k_h)
+    xs = np.linspace(0, 1, samples)
+    cols = []
+    for kind in ("a", "b"):
+        N = np.array([_architecture(kind, x, wr, kh).hosidf(np.array([1, 3]), w) for x in xs])
+        cols += [np.degrees(np.angle(N[:, 0])), np.abs(N[:, 1])]
+    return ThirdHarmonicCurves(xs, *cols)
+
+
+def _phase_deg(model, omega: float) -> float:
+    return float(np.degrees(np.angle(model.describing_function(float(omega)))))
+
+
+def _architecture(kind: str, x: float, omega_r: float, k_h: float):
+    if kind == "a":
+        return GeneralizedHIGS(alpha=x, k_h=k_h, omega_r=omega_r)
+    if kind == "b":
+        return ParallelHIGS(beta=x, omega_h=k_h * omega_r, k_h=k_h, omega_r=omega_r)
+    raise ValueError(f"architecture must be 'a' or 'b'; got {kind!r}")
+
+
+def phase_range(architecture: str, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0,
+                samples: int = 201) -> tuple[float, float]:
+    """``(lowest, highest)`` phase of ``N_1`` in degrees reachable over the parameter in [0, 1] at ``omega``.
+
+    Architecture a is tuned with :func:`cutoff_omega_h` (``omega_cf = omega_r``); architecture b
+    uses the HIGS with the same cut-off, ``omega_h = k_h*omega_r``. The extrema are located on a
+    ``samples``-point grid and refined by bounded minimization.
+    """
+    from scipy.optimize import minimize_scalar
+
+    w = _params.check_positive_scalar("omega", omega)
+    wr = _params.check_positive_scalar("omega_r", omega_r)
+    kh = _params.check_positive_scalar("k_h", k_h)
+    xs = np.linspace(0, 1, samples)
+    ph = np.array([_phase_deg(_architecture(architecture, x, wr, kh), w) for x in xs])
+    out = []
+    for sign in (1, -1):
+        i = int(np.argmin(sign * ph))
+        lo, hi = xs[max(i - 1, 0)], xs[min(i + 1, samples - 1)]
+        best = sign * ph[i]
+        if hi > lo:
+            r = minimize_scalar(lambda x: sign * _phase_deg(_architecture(architecture, x, wr, kh), w),
+                                bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
+            best = min(best, r.fun)
+        out.append(sign * best)
+    return out[0], out[1]
+
+
+def _solve_for_phase(architecture: str, name: str, target_deg: Any, omega: Any, omega_r: Any, k_h: Any) -> float:
+    from scipy.optimize import brentq
+
+    target = float(target_deg)
+    w = _params.check_positive_scalar("omega", omega)
+    wr = _params.check_positive_scalar("omega_r", omega_r)
+    kh = _params.check_positive_scalar("k_h", k_h)
+    lo, hi = phase_range(architecture, w, wr, kh)
+    if not (lo <= target <= hi):
+        raise ValueError(f"target phase {target} deg is not reachable by architecture {architecture} at "
+                         f"omega = {w}: the reachable range over {name} in [0, 1] is [{lo:.4f}, {hi:.4f}] deg")
+    xs = np.linspace(0, 1, 201)
+    g = np.array([_phase_deg(_architecture(architecture, x, wr, kh), w) - target for x in xs])
+    roots = []
+    for i in range(len(xs) - 1):
+        if g[i] == 0:
+            roots.append(xs[i])
+        elif g[i] * g[i + 1] < 0:
+            roots.append(brentq(lambda x: _phase_deg(_architecture(architecture, x, wr, kh), w) - target,
+                                xs[i], xs[i + 1], xtol=1e-14))
+    if g[-1] == 0:
+        roots.append(1.0)
+    if not roots:  # the target is an extremum between grid points
+        i = int(np.argmin(np.abs(g)))
+        roots.append(xs[i])
+    return float(roots[0])
+
+
+def alpha_for_phase(target_deg: Any, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0) -> float:
+    """The alpha of architecture a (cut-off tuned) whose ``N_1`` has phase ``target_deg`` at ``omega``.
+
+    The smallest such alpha if several; ``ValueError`` with the reachable range otherwise.
+    """
+    return _solve_for_phase("a", "alpha", target_deg, omega, omega_r, k_h)
+
+
+def beta_for_phase(target_deg: Any, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0) -> float:
+    """The beta of architecture b whose ``N_1`` has phase ``target_deg`` at ``omega`` (see :func:`alpha_for_phase`)."""
+    return _solve_for_phase("b", "beta", target_deg, omega, omega_r, k_h)
+
+
+__all__ = ["ThirdHarmonicCurves", "third_harmonic_curves", "SimulatedArchitecture", "simulated_harmonics", "cutoff_omega_h", "complementary_filter", "low_pass", "GeneralizedHIGS", "ParallelHIGS",
+           "phase_range", "alpha_for_phase", "beta_for_phase"]
