@@ -134,35 +134,48 @@ def grunwald_letnikov(x, h: float, order: float) -> np.ndarray:
     return fftconvolve(x, w)[: x.size] * h ** (-q)
 
 
-def low_pass_weights(order: float, omega_r: float, h: float, count: int, nodes: int = 12) -> tuple[np.ndarray, np.ndarray]:
-    """``(A_k, B_k)``, ``k < count``: the moments of the impulse response over ``[k*h, (k+1)*h]``.
+def product_weights(order: float, decay: float, h: float, count: int, nodes: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """``(A_k, B_k)``, ``k < count``: moments of ``g(t) = t**(nu-1)*exp(-decay*t)/Gamma(nu)`` over ``[k*h, (k+1)*h]``.
 
-    The impulse response of ``(1 + s/omega_r)**-nu`` is ``g(t) = omega_r**nu*t**(nu-1)*exp(-omega_r*t)/Gamma(nu)``;
-    ``A_k = int g``, ``B_k = int g*(t/h - k)`` over the interval. On the first interval
-    (where ``g`` is singular for ``nu < 1``) they come from the regularized incomplete gamma
-    function; on the others, where ``g`` is smooth, from a Gauss-Legendre rule, which avoids
-    the cancellation of differencing incomplete gamma values.
+    ``A_k = int g``, ``B_k = int g*(t/h - k)``: with them, the convolution of ``g`` with the
+    piecewise-linear interpolant of samples is exact (product integration). ``decay = 0`` is
+    the Riemann-Liouville integral ``I^nu``; ``decay = omega_r`` (times ``omega_r**nu``) the
+    filter ``(1 + s/omega_r)**-nu``. On the first interval, where ``g`` is singular for
+    ``nu < 1``, the moments are the (incomplete) gamma functions in closed form; on the
+    others, where ``g`` is smooth, a Gauss-Legendre rule, which avoids the cancellation of
+    differencing incomplete gamma values.
     """
-    nu = order
+    nu, lam = float(order), float(decay)
     x, wq = np.polynomial.legendre.leggauss(nodes)
     s = (x + 1) / 2  # nodes on [0, 1]
     k = np.arange(1, count)[:, None]
     tau = (k + s[None, :]) * h
-    g = np.exp(nu * np.log(omega_r) + (nu - 1) * np.log(tau) - omega_r * tau) / gamma_fn(nu)
+    g = np.exp((nu - 1) * np.log(tau) - lam * tau) / gamma_fn(nu)
     A = np.empty(count)
     B = np.empty(count)
     A[1:] = (g * wq[None, :]).sum(axis=1) * h / 2
     B[1:] = (g * (wq * s)[None, :]).sum(axis=1) * h / 2
-    A[0] = gammainc(nu, omega_r * h)
-    B[0] = nu * gammainc(nu + 1, omega_r * h) / (omega_r * h)
+    if lam > 0:
+        A[0] = gammainc(nu, lam * h) / lam**nu
+        B[0] = nu * gammainc(nu + 1, lam * h) / (lam ** (nu + 1) * h)
+    else:
+        A[0] = h**nu / gamma_fn(nu + 1)
+        B[0] = nu * h**nu / gamma_fn(nu + 2)
     return A, B
+
+
+def hat_weights(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Convolution weights ``c_m = A_m - B_m + B_{m-1}`` of the product rule (``y_j = sum_m c_m x_{j-m} - x_0*(A_j - B_j)``)."""
+    c = A - B
+    c[1:] += B[:-1]
+    return c
 
 
 def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray:
     """``(1 + s/omega_r)**-order`` applied causally to samples ``x(t0 + j*h)`` (at rest before ``t0``).
 
     ``y_j = int_0^{t_j - t_0} g(t) x(t_j - t) dt`` with ``x`` linear between samples: with the
-    moments of :func:`low_pass_weights`, ``y_j = sum_k x_{j-k}*(A_k - B_k) + x_{j-k-1}*B_k``
+    moments of :func:`product_weights` (``g`` times ``omega_r**order``), ``y_j = sum_k x_{j-k}*(A_k - B_k) + x_{j-k-1}*B_k``
     (``k < j``), applied at once by FFT convolution. ``order = 0`` is the identity, ``order = 1``
     the first-order low-pass filter ``1/(1 + s/omega_r)``.
     """
@@ -176,12 +189,10 @@ def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray
         raise ValueError(f"omega_r must be positive and finite (0 < omega_r < inf); got {omega_r!r}")
     if q == 0:
         return x.copy()
-    A, B = low_pass_weights(q, float(omega_r), float(h), x.size)
-    y = fftconvolve(x, A - B)[: x.size]
-    y[1:] += fftconvolve(x, B)[: x.size - 1]
-    # the sums stop at k < j: remove the k = j term of the first convolution (x_0 at lag j)
-    y -= x[0] * (A - B)
-    return y
+    A, B = product_weights(q, float(omega_r), float(h), x.size)
+    # the sums stop at k < j: remove the k = j term of A - B (x_0 at lag j)
+    y = fftconvolve(x, hat_weights(A, B))[: x.size] - x[0] * (A - B)
+    return y * float(omega_r) ** q
 
 
-__all__ = ["low_pass_weights", "fractional_low_pass", "PeriodicSignal", "spectral_derivative", "grunwald_weights", "grunwald_letnikov", "check_samples"]
+__all__ = ["product_weights", "hat_weights", "fractional_low_pass", "PeriodicSignal", "spectral_derivative", "grunwald_weights", "grunwald_letnikov", "check_samples"]

@@ -1,0 +1,273 @@
+"""The PID example of Section IV: a unit mass ``P = 1/s^2`` with the generalized-HIGS integrator.
+
+Controller, eq. ``Cpid``: ``C_pid = K_p*(1 + s/omega_d)/(1 + s/omega_t)*(1 + omega_i*I)`` with
+``I = H*(1 + omega_r/s)`` (eq. ``I``), ``H`` the generalized HIGS of architecture a
+(:class:`higsym.GeneralizedHIGS`, cut-off tuned, ``k_h = 1``, ``omega_r = omega_cf = 1``).
+Arranged as eq. ``divid`` and the text say, lead, HIGS, lag::
+
+    e --> PD (1 + s/omega_d) --v--+--------------------------+--> K_p/(1 + s/omega_t) --u--> 1/s^2 --y-->
+                                  +--> H --> (1 + omega_r/s) --> omega_i --^
+
+``I`` applies ``H`` first and then ``(1 + omega_r/s)`` (eq. ``I`` read left to right; for the
+linear alpha = 0 the order is immaterial). ``omega_c = 200*pi``, ``K_p = omega_c**2/1.8``,
+``omega_d = omega_c/1.8``, ``omega_t = 1.8*omega_c``, ``omega_i = omega_c/10``.
+
+The PD is the ideal one of eq. ``Cpid``, not a proper approximation: since ``e = r - y``
+and the plant's velocity is a state, ``v = e + de/dt/omega_d = 1 - y - (dy/dt)/omega_d`` for
+``t > 0`` exactly, and the impulse ``delta(t)/omega_d`` that the unit step puts into ``v`` is
+taken analytically: into the lag it gives ``u(0+) = K_p*omega_t/omega_d``; into ``H`` it
+gives, through the fractional integral of the integrator mode, the term
+``t**(alpha-1)/(Gamma(alpha)*omega_d)`` of ``I^alpha v`` (alpha < 1: it drives the HIGS into
+the lower gain mode ``u_H = 0`` until the step's own rate takes over; alpha = 1: a jump of
+``omega_h/omega_d`` of the integrator state; alpha = 0: ``H`` is the gain 1 and passes it).
+
+Time stepping (step ``h``, uniform): the linear part (lag, plant) is discretized exactly for
+an input held over each step; ``H`` is the projection form of the fractional-order HIGS
+(all regions of eq. ``eq.FrHIGSSS``: the integrator update ``u + omega_h*(J_n - J_{n-1})``,
+``J = I^alpha v``, projected onto the sector ``[0, k_h*v]``, whose faces are ``F_2`` and
+``F_3``); ``I^alpha`` and the complementary filter ``(1 + s/omega_r)**-(1 - alpha)`` are
+computed online with their full memory by product integration on the piecewise-linear
+interpolant (:func:`higsym.fractional.product_weights`), one dot product per step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _params
+from .architectures import cutoff_omega_h
+from .fractional import hat_weights, product_weights
+
+OMEGA_C = 200 * math.pi
+ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
+#: the converged step (see ``benchmarks/run.py`` and tests/test_closedloop.py for the study)
+DEFAULT_STEP = 2e-6
+
+
+@dataclass(frozen=True)
+class PIDParameters:
+    """Section IV's controller: all derived from ``omega_c``."""
+
+    omega_c: float = OMEGA_C
+    k_h: float = 1.0
+    omega_r: float = 1.0
+
+    @property
+    def K_p(self) -> float:
+        return self.omega_c**2 / 1.8
+
+    @property
+    def omega_d(self) -> float:
+        return self.omega_c / 1.8
+
+    @property
+    def omega_t(self) -> float:
+        return 1.8 * self.omega_c
+
+    @property
+    def omega_i(self) -> float:
+        return self.omega_c / 10
+
+
+@dataclass
+class StepResponse:
+    """The closed-loop unit-step response: arrays and metrics (2 % settling band, 10-90 % rise)."""
+
+    alpha: float
+    step: float
+    t: np.ndarray
+    y: np.ndarray
+    control: np.ndarray  # the plant input u
+    h_output: np.ndarray = field(repr=False)  # u_H, the output of the fractional-order HIGS
+    mode: np.ndarray = field(repr=False)  # 1 integrator, 2 upper gain (u_H = k_h*v), 3 lower gain (u_H = 0)
+
+    @property
+    def overshoot(self) -> float:
+        """Percent above the final value 1 (the loop has two integrators: no steady-state error)."""
+        return max(0.0, float(np.max(self.y) - 1.0) * 100)
+
+    @property
+    def rise_time(self) -> float:
+        """From 10 % to 90 % of the final value, linearly interpolated between samples."""
+        return _crossing(self.t, self.y, 0.9) - _crossing(self.t, self.y, 0.1)
+
+    @property
+    def settling_time(self) -> float:
+        """Last time ``|y - 1| > 0.02`` (interpolated); ``inf`` if not settled by the end."""
+        out = np.abs(self.y - 1.0) > 0.02
+        if out[-1]:
+            return math.inf
+        if not out.any():
+            return 0.0
+        i = int(np.flatnonzero(out)[-1])
+        y0, y1 = self.y[i] - 1.0, self.y[i + 1] - 1.0
+        level = 0.02 if y0 > 0 else -0.02
+        return float(self.t[i] + (self.t[i + 1] - self.t[i]) * (y0 - level) / (y0 - y1))
+
+    @property
+    def peak_control(self) -> float:
+        """``max |u|`` (at t = 0+, where the ideal PD's impulse has passed the lag)."""
+        return float(np.max(np.abs(self.control)))
+
+    def metrics(self) -> dict:
+        return {"alpha": self.alpha, "overshoot_pct": self.overshoot, "rise_time": self.rise_time,
+                "settling_time": self.settling_time, "peak_control": self.peak_control}
+
+
+def _crossing(t, y, level):
+    i = int(np.argmax(y >= level))
+    if y[i] < level:
+        return math.inf
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y[i - 1]) / (y[i] - y[i - 1]))
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    from scipy.linalg import expm
+
+    n, m = A.shape[0], B.shape[1]
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:] = A, B
+    E = expm(M * h)
+    return E[:n, :n], E[:n, n:]
+
+
+class _Memory:
+    """Online product-integration convolution ``y_j = sum_m c_m x_{j-m} - x_0*(A_j - B_j)``."""
+
+    def __init__(self, order: float, decay: float, h: float, count: int, scale: float = 1.0):
+        A, B = product_weights(order, decay, h, count)
+        self.c = hat_weights(A, B) * scale
+        self.tail = (A - B) * scale
+        self.x = np.zeros(count)
+
+    def push(self, j: int, value: float) -> float:
+        self.x[j] = value
+        return float(np.dot(self.c[: j + 1], self.x[j::-1])) - self.x[0] * self.tail[j]
+
+
+class OnlineFractionalHIGS:
+    """The fractional-order HIGS stepped online (projection form, all regions of eq. ``eq.FrHIGSSS``).
+
+    At step ``j`` with input ``v_j``: ``J_j = (I^alpha v)(t_j)`` by product integration over the
+    whole history (plus ``extra_J``, the analytic part of an impulse), the integrator update
+    ``u + omega_h*(J_j - J_{j-1})`` and its projection onto the sector between 0 and ``k_h*v_j``:
+    the upper face is ``F_2`` (``u = k_h*e``), the lower face ``F_3`` (``u = 0``), the interior
+    ``F_1``. ``mode`` is 1, 2 or 3 accordingly. The input is at rest before ``t = 0``.
+    """
+
+    def __init__(self, alpha: float, omega_h: float, k_h: float, h: float, count: int):
+        self.alpha, self.omega_h, self.k_h, self.h = float(alpha), float(omega_h), float(k_h), float(h)
+        self.memory = _Memory(self.alpha, 0.0, h, count) if 0 < self.alpha < 1 else None
+        self.u = self.J = self.v = self.trapezoid = 0.0
+        self.mode = 1
+
+    def integral(self, j: int, v: float) -> float:
+        """``(I^alpha v)(t_j)`` of the piecewise-linear input (alpha = 1: trapezoid; 0: v itself)."""
+        if self.alpha == 0:
+            return v
+        if self.alpha == 1:
+            self.trapezoid = self.trapezoid + self.h * (v + self.v) / 2 if j else 0.0
+            return self.trapezoid
+        return self.memory.push(j, v)
+
+    def step(self, j: int, v: float, extra_J: float = 0.0, start: float | None = None) -> float:
+        """``u_H(t_j)``; ``start`` overrides the integrator update (an impulse's effect at a step)."""
+        J = self.integral(j, v) + extra_J
+        cand = start if start is not None else (self.u + self.omega_h * (J - self.J) if j else self.omega_h * J)
+        lo, hi = (0.0, self.k_h * v) if v >= 0 else (self.k_h * v, 0.0)
+        self.u = min(max(cand, lo), hi)
+        self.mode = 1 if v == 0 or lo < self.u < hi else (2 if self.u == self.k_h * v else 3)
+        self.J, self.v = J, v
+        return self.u
+
+
+def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
+                  params: PIDParameters = PIDParameters()) -> StepResponse:
+    """Unit-step response of the loop of the module docstring for the generalized HIGS of order alpha.
+
+    Parameters
+    ----------
+    alpha : real, ``0 <= alpha <= 1`` (0: linear PID; 1: HIGS-based)
+    t_end : real, ``> 0``, seconds
+    step : real, ``> 0``, the time step (the default is the converged one)
+
+    Raises
+    ------
+    ValueError
+        For alpha outside [0, 1], ``t_end`` or ``step`` not positive and finite, or fewer than
+        10 steps.
+    """
+    a = _params.check_alpha(alpha)
+    T = _params.check_positive_scalar("t_end", t_end)
+    h = _params.check_positive_scalar("step", step)
+    count = int(round(T / h)) + 1
+    if count < 11:
+        raise ValueError(f"step must be at most t_end/10 = {T / 10}; got {h}")
+    p = params
+    k_h, w_r = p.k_h, p.omega_r
+    w_h = cutoff_omega_h(a, k_h, w_r)
+    # linear part, x = (u, y, dy/dt); inputs (r, I): du/dt = omega_t*(K_p*(v + omega_i*I) - u)
+    A = np.array([[-p.omega_t, -p.omega_t * p.K_p, -p.omega_t * p.K_p / p.omega_d],
+                  [0.0, 0.0, 1.0],
+                  [1.0, 0.0, 0.0]])
+    B = np.array([[p.omega_t * p.K_p, p.omega_t * p.K_p * p.omega_i], [0.0, 0.0], [0.0, 0.0]])
+    Ad, Bd = _zoh(A, B, h)
+    x = np.array([p.K_p * p.omega_t / p.omega_d, 0.0, 0.0])  # the PD impulse through the lag
+    t = np.arange(count) * h
+    y, u, uh_out = np.empty(count), np.empty(count), np.empty(count)
+    mode = np.empty(count, dtype=np.int8)
+    H = OnlineFractionalHIGS(a, w_h, k_h, h, count)
+    C_mem = _Memory(1 - a, w_r, h, count, w_r ** (1 - a)) if a < 1 else None
+    q = c_prev = 0.0
+    for j in range(count):
+        u[j], y[j] = x[0], x[1]
+        v = 1.0 - x[1] - x[2] / p.omega_d
+        # the PD's impulse delta(t)/omega_d in H (module docstring)
+        if 0 < a < 1:
+            extra = t[j] ** (a - 1) / (math.gamma(a) * p.omega_d) if j else 0.0
+            start = -math.inf if j == 1 else (0.0 if j == 0 else None)
+            uh = H.step(j, v, extra, start)
+        elif a == 1:
+            uh = H.step(j, v, 1 / p.omega_d, w_h / p.omega_d if j == 0 else None)  # J jumps at t = 0
+        else:
+            uh = H.step(j, v)
+        mode[j], uh_out[j] = H.mode, uh
+        # the complementary filter (1 + s/omega_r)**-(1 - alpha), then (1 + omega_r/s)
+        c = C_mem.push(j, uh) if C_mem is not None else uh
+        if a == 0:  # H = gain min(omega_h, k_h) passes the PD's impulse on to the filter
+            c += min(w_h, k_h) / p.omega_d * w_r * math.exp(-w_r * t[j])
+        q = q + h * (c + c_prev) / 2 if j else 0.0
+        c_prev = c
+        x = Ad @ x + Bd @ np.array([1.0, c + w_r * q])
+    return StepResponse(alpha=a, step=h, t=t, y=y, control=u, h_output=uh_out, mode=mode)
+
+
+def linear_reference(t: np.ndarray, params: PIDParameters = PIDParameters()) -> np.ndarray:
+    """python-control's step response of the ideal linear loop: eq. ``Cpid`` with ``I = 1/s``, ``P = 1/s^2``."""
+    import control as ct
+
+    p = params
+    s = ct.tf("s")
+    C = p.K_p * (1 + s / p.omega_d) / (1 + s / p.omega_t) * (1 + p.omega_i / s)
+    L = C / s**2
+    return np.asarray(ct.step_response(ct.feedback(L, 1), T=t).outputs).ravel()
+
+
+def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.05) -> dict:
+    """Relative change of overshoot and settling time when the step is halved."""
+    r1 = step_response(alpha, t_end, step)
+    r2 = step_response(alpha, t_end, step / 2)
+    rel = lambda x1, x2: abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else abs(x1 - x2)
+    return {"alpha": float(alpha), "step": step,
+            "overshoot_change": rel(r1.overshoot, r2.overshoot),
+            "settling_time_change": rel(r1.settling_time, r2.settling_time)}
+
+
+__all__ = ["OMEGA_C", "ALPHAS", "DEFAULT_STEP", "PIDParameters", "StepResponse", "OnlineFractionalHIGS", "step_response",
+           "linear_reference", "convergence_study"]
