@@ -176,6 +176,38 @@ def bench_gl_order() -> tuple[str, str]:
             " ".join(f"{e:.1e}" for e in errs) + f" (order {order:.2f})")
 
 
+def bench_closedloop() -> list[tuple[str, str]]:
+    """All seven step responses at the converged step, and the step-halving study."""
+    from higsym.closedloop import ALPHAS, DEFAULT_STEP, convergence_study, step_response
+
+    t0 = time.perf_counter()
+    rs = [step_response(a) for a in ALPHAS]
+    total = time.perf_counter() - t0
+    rows = [(f"7 PID step responses, step {DEFAULT_STEP:g} s, t_end 0.05 s", f"{total:.1f} s (target < 60 s)")]
+    for a, r in zip(ALPHAS, rs):
+        c = convergence_study(a)
+        rows.append((f"  alpha = {a:g}: overshoot, settling (2 %), halving-step change",
+                     f"{r.overshoot:.3f} %, {r.settling_time * 1e3:.3f} ms; {c['overshoot_change']:.1e}, "
+                     f"{c['settling_time_change']:.1e}"))
+    return rows
+
+
+def bench_architectures() -> list[tuple[str, str]]:
+    """Time-domain FFT of both architectures against their HOSIDFs (n <= 7)."""
+    from higsym.architectures import GeneralizedHIGS, ParallelHIGS, simulated_harmonics
+
+    rows = []
+    for model in (GeneralizedHIGS(0.68), ParallelHIGS(0.5)):
+        t0 = time.perf_counter()
+        sim = simulated_harmonics(model, 100.0, 7)
+        dt = time.perf_counter() - t0
+        ref = model.hosidf(np.arange(1, 8), 100.0)
+        err = np.max(np.abs(sim.N - ref)) / abs(ref[0])
+        rows.append((f"{type(model).__name__} at omega = 100: simulated vs HOSIDF, n <= 7",
+                     f"{err:.1e}*|N_1| ({sim.periods} periods x {sim.samples_per_period} samples, {dt:.1f} s)"))
+    return rows
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--quick", action="store_true", help="skip the slower rows")
@@ -185,6 +217,8 @@ def main(argv=None) -> int:
         rows.append(bench_accuracy())
         rows += bench_simulator_convergence()
         rows.append(bench_gl_order())
+        rows += bench_architectures()
+        rows += bench_closedloop()
     width = max(len(r[0]) for r in rows)
     print(f"{'benchmark'.ljust(width)} | result")
     print(f"{'-' * width}-|-------")
