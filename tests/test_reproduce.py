@@ -1,22 +1,60 @@
-"""The main job writes its files, non-empty, and the figure data hold the expected curve."""
+"""The main job writes its files, non-empty, and the figures hold the expected curves."""
 
 import csv
+import json
 
 import numpy as np
+import pytest
 
+from higsym import plots
 from higsym.cli import main
 
 
-def test_reproduce_writes_results(tmp_path, capsys):
-    out = tmp_path / "out"
-    assert main(["reproduce", "--out", str(out)]) == 0
-    names = {"describing_function.csv", "harmonics_alpha0.68_omega100.csv", "fig_Fr_HIGS_freq.png",
-             "fig_Fr_HIGS_freq.pdf", "errata.md", "errata.json", "index.md"}
-    assert names <= {p.name for p in out.iterdir()}
-    assert all((out / n).stat().st_size > 0 for n in names)
-    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary leftovers
-    rows = [r for r in csv.DictReader(open(out / "describing_function.csv")) if float(r["alpha"]) == 1.0]
-    phase_hi = float(rows[-1]["phase_deg"])  # omega = 1e3: within 0.1 degree of -38.15
-    assert abs(phase_hi + 38.15) < 0.1
-    assert len(capsys.readouterr().out.strip().splitlines()) == 5  # one progress line per step
-    assert np.isfinite(float(rows[0]["abs_N1"]))
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "out"
+    assert main(["reproduce", "--out", str(out), "--skip-notebooks"]) == 0
+    return out
+
+
+def test_reproduce_writes_every_figure_table_and_report(out, capsys):
+    names = {p.name for p in out.iterdir()}
+    for stem in plots.FIGURES:
+        assert {f"{stem}.png", f"{stem}.pdf"} <= names
+    for stem in ("describing_function", "cutoff_tuning", "design_point", "pid_metrics", "harmonics_alpha0.68_omega100"):
+        assert {f"{stem}.csv", f"{stem}.tex"} <= names
+    assert {"errata.md", "errata.json", "verification.md", "verification.json", "index.md",
+            "harmonics_to_10001.csv"} <= names
+    assert all(p.stat().st_size > 0 for p in out.iterdir())
+    assert not [n for n in names if n.startswith(".")]  # no temporary leftovers
+    index = (out / "index.md").read_text()
+    assert all(f"({stem}.png)" in index for stem in plots.FIGURES)
+    assert json.loads((out / "verification.json").read_text())["passed"] is True
+
+
+def test_tables_hold_the_expected_values(out):
+    rows = [r for r in csv.DictReader(ln for ln in open(out / "describing_function.csv") if not ln.startswith("#"))
+            if float(r["alpha"]) == 1.0]
+    assert abs(float(rows[-1]["phase_deg"]) + 38.15) < 0.1  # omega = 1e3
+    tuning = {r["alpha"]: r for r in csv.DictReader(ln for ln in open(out / "cutoff_tuning.csv") if not ln.startswith("#"))}
+    assert f"{float(tuning['0.4']['omega_h']):.3f}" == tuning["0.4"]["paper"] == "0.716"
+    last = open(out / "harmonics_to_10001.csv").read().strip().splitlines()[-1]
+    assert last.startswith("10001,")
+
+
+def test_figures_hold_the_expected_curves():
+    fig = plots.fig_higs_freq()
+    phase = fig.axes[1].lines[1]  # omega_h = k_h = 1
+    assert "omega_h = 1, k_h = 1" in phase.get_label()
+    assert abs(phase.get_ydata()[-1] + 38.15) < 0.1  # HIGS phase at high frequency
+    fig = plots.fig_frhigs_imp()
+    lpf = fig.axes[1].lines[0]  # alpha = 0: a low-pass filter with omega_r = 1
+    w = lpf.get_xdata()
+    np.testing.assert_allclose(lpf.get_ydata(), -np.degrees(np.arctan(w)), atol=1e-9)
+    fig = plots.fig_sector()
+    for line in fig.axes[0].lines:
+        e, u = line.get_xdata(), line.get_ydata()
+        assert np.all(e * u >= -1e-12) and np.all(np.abs(u) <= np.abs(e) + 1e-9)  # inside the sector
+    import matplotlib.pyplot as plt
+
+    plt.close("all")

@@ -123,7 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
     ve.set_defaults(func=_cmd_verify)
     r = sub.add_parser("reproduce", help="regenerate the paper's results into a folder")
     r.add_argument("--out", default="out", help="output folder (default ./out)")
-    r.set_defaults(func=lambda ns: __import__("higsym.reproduce", fromlist=["main"]).main(ns.out))
+    r.add_argument("--skip-notebooks", action="store_true", help="do not execute the notebooks")
+    r.add_argument("--skip-verification", action="store_true", help="do not re-run the verification gate")
+    r.set_defaults(func=lambda ns: __import__("higsym.reproduce", fromlist=["main"]).main(
+        ns.out, notebooks=not ns.skip_notebooks, verification=not ns.skip_verification))
     return p
 
 

@@ -1,40 +1,77 @@
-"""``higsym reproduce``: regenerate the paper's frequency-domain results into a folder.
+"""``higsym reproduce``: regenerate the paper's results into a folder (the main job).
 
-Writes, with one progress line per step: the describing-function tables of the HIGS and
-of the fractional-order HIGS (CSV), a harmonic table at the paper's design point, the
-Bode plot of the describing function for the paper's alphas (PNG and PDF), the errata
-report (Markdown and JSON) and an
-``index.md`` linking them. Files are written to a temporary name and renamed, so an error
-leaves no partial file.
+Writes, with one progress line per step, into ``out`` (default ``./out``):
+
+* every figure of :mod:`higsym.plots` as PNG and PDF;
+* tables as CSV and LaTeX: the describing functions of the fractional-order HIGS, the
+  harmonics at the paper's design point, the harmonics to n = 10001, the cut-off tuning
+  list of Section IV, the design point of both architectures, the PID step-response metrics;
+* the errata report (Markdown, JSON) and the verification report of the generated code
+  (the gate re-run on the installed package);
+* the notebooks of ``notebooks/`` executed, with their outputs, as ``.ipynb`` (when run from
+  a source checkout with jupytext and nbclient installed; otherwise the step says why not);
+* ``index.md``: one page that shows the figures and links everything.
+
+Every file is written to a temporary name and renamed, so an error leaves no partial file.
 """
 
 from __future__ import annotations
 
-import csv
 import io
+import json
+import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
-from ._io import atomic_write as _atomic_write
+from ._io import atomic_write
 from .model import FractionalHIGS
-from .tables import harmonic_table
+from .tables import harmonic_table, simple_table
 
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
+NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 
 
-def _csv(rows, header) -> bytes:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    return buf.getvalue().encode()
+def _save_figure(fig, outdir: Path, stem: str) -> list[str]:
+    import matplotlib.pyplot as plt
+
+    names = []
+    for ext in ("png", "pdf"):
+        buf = io.BytesIO()
+        fig.savefig(buf, format=ext, dpi=120, bbox_inches="tight")
+        atomic_write(outdir / f"{stem}.{ext}", buf.getvalue())
+        names.append(f"{stem}.{ext}")
+    plt.close(fig)
+    return names
 
 
-def main(out: str = "out") -> int:
+def _write_table(outdir: Path, stem: str, columns, rows, caption: str) -> list[str]:
+    for fmt, ext in (("csv", "csv"), ("latex", "tex")):
+        atomic_write(outdir / f"{stem}.{ext}", simple_table(tuple(columns), rows, fmt, caption))
+    return [f"{stem}.csv", f"{stem}.tex"]
+
+
+def execute_notebooks(outdir: Path, source: Path = NOTEBOOKS, timeout: int = 600) -> list[str]:
+    """Execute every ``notebooks/*.py`` (jupytext percent format) and write ``outdir/<name>.ipynb``."""
+    import jupytext
+    import nbformat
+    from nbclient import NotebookClient
+
+    written = []
+    for path in sorted(source.glob("[0-9][0-9]_*.py")):
+        nb = jupytext.read(path)
+        nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+        NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(source)}}).execute()
+        atomic_write(outdir / f"{path.stem}.ipynb", nbformat.writes(nb))
+        written.append(f"{path.stem}.ipynb")
+    return written
+
+
+def main(out: str = "out", notebooks: bool = True, verification: bool = True) -> int:
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
-    w = np.logspace(-3, 3, 241)
+    written: dict[str, list[str]] = {}
     step = 0
 
     def progress(msg: str) -> None:
@@ -42,53 +79,119 @@ def main(out: str = "out") -> int:
         step += 1
         print(f"[{step}] {msg}", flush=True)
 
-    rows = []
-    for a in ALPHAS:
-        N = FractionalHIGS(a, 1.0, 1.0).describing_function(w)
-        rows += [(a, f"{x:.17g}", f"{abs(v):.17g}", f"{np.degrees(np.angle(v)):.17g}") for x, v in zip(w, N)]
-    _atomic_write(outdir / "describing_function.csv", _csv(rows, ["alpha", "omega", "abs_N1", "phase_deg"]))
-    progress("describing_function.csv: N_1 for alpha in %s, omega_h = k_h = 1" % (ALPHAS,))
+    def run(title: str, fn: Callable[[], list[str]]) -> None:
+        t0 = time.perf_counter()
+        names = fn()
+        written[title] = names
+        progress(f"{title}: {', '.join(names) if len(names) <= 4 else f'{len(names)} files'} "
+                 f"({time.perf_counter() - t0:.1f} s)")
 
-    harmonic_table(FractionalHIGS("0.68", 1, 1), 100, 101).write(outdir / "harmonics_alpha0.68_omega100.csv")
-    progress("harmonics_alpha0.68_omega100.csv: odd n up to 101")
+    w = np.logspace(-3, 3, 241)
 
-    import matplotlib
+    def df_table():
+        rows = []
+        for a in ALPHAS:
+            N = FractionalHIGS(a, 1.0, 1.0).describing_function(w)
+            rows += [(a, x, abs(v), np.degrees(np.angle(v))) for x, v in zip(w, N)]
+        return _write_table(outdir, "describing_function", ("alpha", "omega", "abs_N1", "phase_deg"), rows,
+                            "N_1 of the fractional-order HIGS, omega_h = k_h = 1 (eq. Df)")
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    def harmonic_tables():
+        t = harmonic_table(FractionalHIGS("0.68", 1, 1), 100, 101)
+        t.write(outdir / "harmonics_alpha0.68_omega100.csv")
+        t.write(outdir / "harmonics_alpha0.68_omega100.tex")
+        harmonic_table(FractionalHIGS("0.68", 1, 1), 100, 10001).write(outdir / "harmonics_to_10001.csv")
+        return ["harmonics_alpha0.68_omega100.csv", "harmonics_alpha0.68_omega100.tex", "harmonics_to_10001.csv"]
 
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 5.6))
-    for a in ALPHAS:
-        N = FractionalHIGS(a, 1.0, 1.0).describing_function(w)
-        ax1.loglog(w, np.abs(N), label=f"alpha = {a:g}")
-        ax2.semilogx(w, np.degrees(np.angle(N)))
-    ax2.axhline(-38.15, color="k", lw=0.6, ls=":")
-    ax1.set_ylabel("|N_1|")
-    ax2.set_ylabel("phase of N_1 [deg]")
-    ax2.set_xlabel("omega [rad/s]")
-    ax1.legend(fontsize=7)
-    ax1.set_title("Describing function of the fractional-order HIGS (omega_h = k_h = 1)")
-    for ext in ("png", "pdf"):
-        buf = io.BytesIO()
-        fig.savefig(buf, format=ext, dpi=120)
-        _atomic_write(outdir / f"fig_Fr_HIGS_freq.{ext}", buf.getvalue())
-    plt.close(fig)
-    progress("fig_Fr_HIGS_freq.png/.pdf: Fig. fig.Fr HIGS freq")
+    def architecture_tables():
+        from .architectures import (GeneralizedHIGS, ParallelHIGS, alpha_for_phase, beta_for_phase,
+                                    cutoff_omega_h)
 
-    from . import errata
+        names = _write_table(outdir, "cutoff_tuning", ("alpha", "omega_h", "paper"),
+                             [(a, cutoff_omega_h(a), p) for a, p in zip(ALPHAS, ("-", "0.874", "0.794", "0.716",
+                                                                                "0.743", "0.874", "1"))],
+                             "omega_h giving gamma = pi/2 at omega_cf = 1 (k_h = 1), Section IV")
+        pa = np.degrees(np.angle(GeneralizedHIGS(0.68).describing_function(100.0)))
+        pb = np.degrees(np.angle(ParallelHIGS(0.5).describing_function(100.0)))
+        rows = [("a", "alpha = 0.68", pa, alpha_for_phase(-57.0, 100.0)),
+                ("b", "beta = 0.5", pb, beta_for_phase(-57.0, 100.0))]
+        names += _write_table(outdir, "design_point", ("architecture", "paper", "phase_deg", "parameter_for_-57"),
+                              rows, "phase of N_1 at omega = 100 rad/s, omega_r = 1")
+        return names
 
-    _atomic_write(outdir / "errata.md", errata.report("markdown").encode())
-    _atomic_write(outdir / "errata.json", errata.report("json").encode())
-    progress("errata.md, errata.json: the paper's misprints with witnesses")
+    def figures():
+        from . import plots
 
-    index = "\n".join([
-        "# higsym: regenerated results", "",
-        "![describing function](fig_Fr_HIGS_freq.png)", "",
-        "- [describing_function.csv](describing_function.csv)",
-        "- [harmonics_alpha0.68_omega100.csv](harmonics_alpha0.68_omega100.csv)",
-        "- [fig_Fr_HIGS_freq.pdf](fig_Fr_HIGS_freq.pdf)",
-        "- [errata.md](errata.md) ([json](errata.json))", "",
-    ])
-    _atomic_write(outdir / "index.md", index.encode())
+        names = []
+        for stem, fn in plots.FIGURES.items():
+            fig = fn(responses) if stem == "fig_VaryAlpha" else fn()
+            names += _save_figure(fig, outdir, stem)
+        return names
+
+    def pid_table():
+        rows = [(r.alpha, r.overshoot, r.rise_time, r.settling_time, r.peak_control) for r in responses]
+        return _write_table(outdir, "pid_metrics", ("alpha", "overshoot_pct", "rise_time_s", "settling_time_s",
+                                                    "peak_control"), rows,
+                            "PID example (Section IV): unit-step metrics, 2 % settling band, t_end = 0.05 s")
+
+    def errata_report():
+        from . import errata
+
+        atomic_write(outdir / "errata.md", errata.report("markdown"))
+        atomic_write(outdir / "errata.json", errata.report("json"))
+        return ["errata.md", "errata.json"]
+
+    def verification_report():
+        from .verification import verify
+
+        report = verify(fail_fast=False)
+        atomic_write(outdir / "verification.md", "# Verification of the generated code\n\n```\n" + report.table() + "```\n")
+        atomic_write(outdir / "verification.json", report.to_json())
+        return ["verification.md", "verification.json"]
+
+    def notebooks_step():
+        try:
+            import jupytext  # noqa: F401
+            import nbclient  # noqa: F401
+        except ImportError:
+            progress("notebooks skipped: install higsym[notebooks] (jupytext, nbclient, ipykernel)")
+            return []
+        if not NOTEBOOKS.is_dir():
+            progress(f"notebooks skipped: no notebooks/ folder next to the package ({NOTEBOOKS})")
+            return []
+        return execute_notebooks(outdir)
+
+    from .closedloop import ALPHAS as CL_ALPHAS
+    from .closedloop import step_response
+
+    run("describing-function table", df_table)
+    run("harmonic tables", harmonic_tables)
+    run("architecture tables", architecture_tables)
+    t0 = time.perf_counter()
+    responses = [step_response(a) for a in CL_ALPHAS]
+    progress(f"PID step responses for alpha in {CL_ALPHAS} ({time.perf_counter() - t0:.1f} s)")
+    run("PID metrics", pid_table)
+    run("figures", figures)
+    run("errata", errata_report)
+    if verification:
+        run("verification", verification_report)
+    if notebooks:
+        run("executed notebooks", notebooks_step)
+
+    figs = [n for n in written.get("figures", []) if n.endswith(".png")]
+    lines = ["# higsym: regenerated results", "",
+             "Generated by `higsym reproduce`. Figures are named after the paper's labels.", ""]
+    for n in figs:
+        lines += [f"## {n[:-4]}", "", f"![{n[:-4]}]({n}) ([pdf]({n[:-4]}.pdf))", ""]
+    lines += ["## Tables and reports", ""]
+    for title, names in written.items():
+        if title != "figures" and names:
+            lines.append(f"- {title}: " + ", ".join(f"[{n}]({n})" for n in names))
+    lines.append("")
+    atomic_write(outdir / "index.md", "\n".join(lines))
+    atomic_write(outdir / "manifest.json", json.dumps(written, indent=1) + "\n")
     progress(f"index.md in {outdir}")
     return 0
+
+
+__all__ = ["main", "execute_notebooks"]

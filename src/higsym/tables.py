@@ -135,6 +135,27 @@ class HarmonicTable:
         atomic_write(path, self.render(fmt))
 
 
+def simple_table(columns: tuple[str, ...], rows: list, fmt: str, caption: str = "", digits: int = 6) -> str:
+    """A plain table as CSV (all digits; ``caption`` as a ``#`` line) or LaTeX booktabs (``digits`` significant)."""
+    def cell(x, tex):
+        if isinstance(x, str):
+            return x
+        if isinstance(x, (int, np.integer)):
+            return str(int(x))
+        return f"{float(x):.{digits}g}" if tex else repr(float(x))
+
+    if fmt == "csv":
+        head = [f"# {caption}"] if caption else []
+        return "\n".join(head + [",".join(columns)] + [",".join(cell(x, False) for x in r) for r in rows]) + "\n"
+    if fmt == "latex":
+        lines = ([f"% {caption}"] if caption else []) + [r"\begin{tabular}{" + "r" * len(columns) + "}", r"\toprule",
+                                                         " & ".join(c.replace("_", r"\_") for c in columns) + r" \\",
+                                                         r"\midrule"]
+        lines += [" & ".join(cell(x, True) for x in r) + r" \\" for r in rows]
+        return "\n".join(lines + [r"\bottomrule", r"\end{tabular}", ""])
+    raise ValueError(f"format must be csv or latex; got {fmt!r}")
+
+
 def harmonic_table(model, omega: Any, n_max: int, dps: int | None = None, even: bool = False) -> HarmonicTable:
     """The harmonic table of ``model`` at the frequency or frequencies ``omega`` (rad/s).
 
@@ -181,4 +202,4 @@ def harmonic_table(model, omega: Any, n_max: int, dps: int | None = None, even: 
     return HarmonicTable(metadata=metadata, omega=omegas, rows=rows, dps=dps)
 
 
-__all__ = ["MAX_N", "FORMATS", "COLUMNS", "HarmonicTable", "harmonic_table", "check_n_max"]
+__all__ = ["MAX_N", "FORMATS", "COLUMNS", "HarmonicTable", "harmonic_table", "simple_table", "check_n_max"]

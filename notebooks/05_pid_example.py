@@ -1,0 +1,51 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 05 The PID example (Section IV)
+#
+# A unit mass controlled by the PID of eq. `Cpid` whose integrator is the generalized HIGS
+# (eq. `I`), arranged lead-HIGS-lag (eq. `divid`). See `higsym.closedloop` for the model and
+# the time stepping.
+
+# %%
+import numpy as np
+
+from higsym import plots
+from higsym.closedloop import ALPHAS, linear_reference, step_response
+
+responses = [step_response(a) for a in ALPHAS]
+
+# %% [markdown]
+# `alpha = 0` is the linear loop: the simulation against python-control's step response of
+# the ideal loop (eq. `Cpid` exactly, `P = 1/s^2`):
+
+# %%
+r0 = responses[0]
+print("max |y - y_control| =", np.max(np.abs(r0.y - linear_reference(r0.t))))
+
+# %% [markdown]
+# Fig. `fig.VaryAlpha` and the metrics:
+
+# %%
+plots.fig_vary_alpha(responses);
+
+# %%
+print(f"{'alpha':>6} {'overshoot %':>12} {'rise [ms]':>10} {'settling [ms]':>14} {'peak u':>10}")
+for r in responses:
+    print(f"{r.alpha:6g} {r.overshoot:12.3f} {r.rise_time * 1e3:10.3f} {r.settling_time * 1e3:14.3f} {r.peak_control:10.3g}")
+
+# %% [markdown]
+# The paper: "by increasing the nonlinearity of the controller, overshoot and settling time are
+# decreased". Every nonlinear integrator has less overshoot than the linear one, but neither
+# metric falls monotonically with alpha: overshoot is least near alpha = 0.4, and small alphas
+# settle slower than the linear loop (alpha = 0.4 not within 50 ms); the HIGS settles fastest.

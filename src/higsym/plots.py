@@ -1,0 +1,267 @@
+"""The paper's figures, one function each, named after the figure labels (the originals are missing).
+
+Each function computes its data with higsym and returns a ``matplotlib.figure.Figure``
+(lines carry labels, so tests and notebooks can read the curves back). Magnitudes are in dB
+and phases in degrees (DESIGN.md conventions). Matplotlib is imported on first use; the
+notebooks and ``higsym reproduce`` save these figures.
+
+========================  ====================================================================
+function                  figure
+========================  ====================================================================
+:func:`fig_higs`          ``fig.HIGS``: HIGS response to ``sin t + 0.7 sin 3t``, modes shaded
+:func:`fig_higs_freq`     ``fig.HIGS freq``: describing function of the HIGS, varied omega_h, k_h
+:func:`fig_single`        ``fig:single``: sine responses of the fractional-order HIGS, alpha 1 -> 0
+:func:`fig_sector`        ``fig:sectore``: the same in the e-u plane, inside the sector
+:func:`fig_fr_higs_freq`  ``fig.Fr HIGS freq``: describing function for several alpha, regimes marked
+:func:`fig_frhigs_imp`    ``fig.FrHIGS Imp``: describing function of the generalized HIGS
+:func:`fig_harmonics`     ``fig:harmonics``: ``|N_n|``, n = 1..15, architectures a and b
+:func:`fig_third`         ``fig:3rd``: ``|N_3|`` against the phase of ``N_1``, both architectures
+:func:`fig_vary_alpha`    ``fig.VaryAlpha``: closed-loop step responses of the PID example
+:func:`fig_harmonic_decay` harmonic tables to high n: ``|N_n|`` against n
+========================  ====================================================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
+
+
+def _plt():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline", "pdf", "svg"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _bode(axes, w, N, label, **kw):
+    axes[0].semilogx(w, 20 * np.log10(np.abs(N)), label=label, **kw)
+    axes[1].semilogx(w, np.degrees(np.angle(N)), label=label, **kw)
+
+
+def _bode_axes(title: str):
+    plt = _plt()
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(6.4, 5.4))
+    axes[0].set_ylabel("magnitude [dB]")
+    axes[1].set_ylabel("phase [deg]")
+    axes[1].set_xlabel("omega [rad/s]")
+    axes[0].set_title(title, fontsize=10)
+    for ax in axes:
+        ax.grid(True, which="both", lw=0.3)
+    return fig, axes
+
+
+def _mode_spans(ax, t, mode):
+    colors = {2: ("tab:orange", "gain mode F_2 (u = k_h e)"), 3: ("tab:green", "gain mode F_3 (u = 0)")}
+    seen = set()
+    edges = np.flatnonzero(np.diff(mode)) + 1
+    starts = np.r_[0, edges]
+    ends = np.r_[edges, len(mode) - 1]
+    for s, e in zip(starts, ends):
+        m = int(mode[s])
+        if m in colors:
+            c, lab = colors[m]
+            ax.axvspan(t[s], t[e], color=c, alpha=0.15, lw=0, label=None if m in seen else lab)
+            seen.add(m)
+
+
+def fig_higs():
+    """Fig. ``fig.HIGS``: the HIGS (omega_h = k_h = 1) driven by ``sin t + 0.7 sin 3t`` (periodic steady state)."""
+    from .model import HIGS
+    from .simulator import simulate
+
+    plt = _plt()
+    t = np.linspace(0, 2 * np.pi, 4096, endpoint=False)
+    e = np.sin(t) + 0.7 * np.sin(3 * t)
+    sim = simulate(HIGS(1.0, 1.0), t, e, periods=2)
+    M = t.size
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(t, e, "k", lw=0.8, label="e (= k_h e)")
+    ax.plot(t, sim.u[-M:], "tab:blue", label="u (HIGS)")
+    _mode_spans(ax, t, sim.mode[-M:])
+    ax.set_xlabel("t [s]")
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title("HIGS response to sin t + 0.7 sin 3t (omega_h = k_h = 1)", fontsize=10)
+    return fig
+
+
+def fig_higs_freq():
+    """Fig. ``fig.HIGS freq``: describing function of the HIGS (eq. ``HDF``) for varied omega_h and k_h."""
+    from .model import HIGS
+
+    w = np.logspace(-2, 3, 400)
+    fig, axes = _bode_axes("Describing function of the HIGS")
+    for wh in (0.5, 1.0, 2.0):
+        _bode(axes, w, HIGS(wh, 1.0).describing_function(w), f"omega_h = {wh:g}, k_h = 1")
+    for kh in (0.5, 2.0):
+        _bode(axes, w, HIGS(1.0, kh).describing_function(w), f"omega_h = 1, k_h = {kh:g}", ls="--")
+    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
+    axes[0].legend(fontsize=7)
+    return fig
+
+
+def _steady_outputs(alphas, w=3.0, M=2048):
+    from .model import FractionalHIGS
+    from .simulator import simulate
+
+    t = np.linspace(0, 2 * np.pi / w, M, endpoint=False)
+    e = np.sin(w * t)
+    return t, e, {a: simulate(FractionalHIGS(a, 1.0, 1.0), t, e, periods=2).u[-M:] for a in alphas}
+
+
+SINGLE_ALPHAS = (1.0, 0.8, 0.6, 0.4, 0.2, 0.0)
+
+
+def fig_single():
+    """Fig. ``fig:single``: steady-state response to ``sin 3t`` as alpha goes from 1 to 0 (omega_h = k_h = 1)."""
+    plt = _plt()
+    t, e, us = _steady_outputs(SINGLE_ALPHAS)
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(t, e, "k", lw=0.8, label="e = k_h e")
+    for a, u in us.items():
+        ax.plot(t, u, label=f"alpha = {a:g}")
+    ax.set_xlabel("t [s]")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("Fractional-order HIGS, input sin(3t) (omega_h = k_h = 1)", fontsize=10)
+    return fig
+
+
+def fig_sector():
+    """Fig. ``fig:sectore``: the e-u plane; every output stays in the sector ``0 <= e*u``, ``|u| <= k_h*|e|``."""
+    plt = _plt()
+    t, e, us = _steady_outputs(SINGLE_ALPHAS)
+    fig, ax = plt.subplots(figsize=(4.8, 4.4))
+    ax.fill_between([-1, 0, 1], [-1, 0, 1], 0, color="0.9", label="sector F (k_h = 1)")
+    for a, u in us.items():
+        ax.plot(e, u, label=f"alpha = {a:g}")
+    ax.set_xlabel("e")
+    ax.set_ylabel("u")
+    ax.legend(fontsize=7)
+    ax.set_title("e-u plane", fontsize=10)
+    return fig
+
+
+def fig_fr_higs_freq():
+    """Fig. ``fig.Fr HIGS freq``: ``N_1`` for several alpha; dots mark the regime boundary omega_b."""
+    from .model import FractionalHIGS
+
+    w = np.logspace(-3, 4, 500)
+    fig, axes = _bode_axes("Describing function of the fractional-order HIGS (omega_h = k_h = 1)")
+    for a in ALPHAS:
+        m = FractionalHIGS(a, 1.0, 1.0)
+        _bode(axes, w, m.describing_function(w), f"alpha = {a:g}")
+        wb = m.regime_boundary_frequency()
+        if 0 < wb < np.inf and w[0] <= wb <= w[-1]:
+            N = m.describing_function(wb)
+            axes[1].plot([wb], [np.degrees(np.angle(N))], "k.", ms=4)
+    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
+    axes[0].legend(fontsize=7, ncol=2)
+    return fig
+
+
+def fig_frhigs_imp():
+    """Fig. ``fig.FrHIGS Imp``: ``N_1`` of the generalized HIGS (architecture a, cut-off tuned, omega_r = 1)."""
+    from .architectures import GeneralizedHIGS
+
+    w = np.logspace(-2, 4, 500)
+    fig, axes = _bode_axes("Generalized HIGS, architecture a (omega_r = omega_cf = 1)")
+    for a in ALPHAS:
+        _bode(axes, w, GeneralizedHIGS(a).describing_function(w), f"alpha = {a:g}")
+    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
+    axes[1].axhline(-90, color="k", lw=0.6, ls=":")
+    axes[0].legend(fontsize=7, ncol=2)
+    return fig
+
+
+def fig_harmonics(alpha: float = 0.68, beta: float = 0.5, omega: float = 100.0):
+    """Fig. ``fig:harmonics``: ``|N_n|``, n = 1..15, of both architectures at the design point."""
+    from .architectures import GeneralizedHIGS, ParallelHIGS
+
+    plt = _plt()
+    n = np.arange(1, 16)
+    Na = np.abs(GeneralizedHIGS(alpha).hosidf(n, omega))
+    Nb = np.abs(ParallelHIGS(beta).hosidf(n, omega))
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.bar(n - 0.2, Na, 0.4, label=f"architecture a, alpha = {alpha:g}")
+    ax.bar(n + 0.2, Nb, 0.4, label=f"architecture b, beta = {beta:g}")
+    ax.set_yscale("log")
+    ax.set_xlabel("harmonic n")
+    ax.set_ylabel("|N_n|")
+    ax.set_xticks(n)
+    ax.legend(fontsize=7)
+    ax.set_title(f"Harmonics at omega = {omega:g} rad/s (even n vanish)", fontsize=10)
+    return fig
+
+
+def fig_third(omega: float = 100.0):
+    """Fig. ``fig:3rd``: ``|N_3|`` against the phase of ``N_1`` as alpha (a) and beta (b) go over [0, 1]."""
+    from .architectures import third_harmonic_curves
+
+    plt = _plt()
+    c = third_harmonic_curves(omega)
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(c.phase_a, c.n3_a, label="architecture a (alpha)")
+    ax.plot(c.phase_b, c.n3_b, label="architecture b (beta)")
+    ax.plot([c.phase_a[-1]], [c.n3_a[-1]], "o", color="tab:green", label="HIGS")
+    ax.set_xlabel("phase of N_1 [deg]")
+    ax.set_ylabel("|N_3|")
+    ax.legend(fontsize=7)
+    ax.set_title(f"Third harmonic at omega = {omega:g} rad/s", fontsize=10)
+    return fig
+
+
+def fig_vary_alpha(responses=None):
+    """Fig. ``fig.VaryAlpha``: step responses of the PID example for the paper's alphas."""
+    from .closedloop import ALPHAS as CL_ALPHAS
+    from .closedloop import step_response
+
+    plt = _plt()
+    responses = responses or [step_response(a) for a in CL_ALPHAS]
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for r in responses:
+        ax.plot(r.t * 1e3, r.y, label=f"alpha = {r.alpha:g}")
+    ax.axhline(1.0, color="k", lw=0.6)
+    ax.axhspan(0.98, 1.02, color="0.9", lw=0)
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("y")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("Step response with the generalized-HIGS integrator", fontsize=10)
+    return fig
+
+
+def fig_harmonic_decay(n_max: int = 10001, omega: float = 100.0):
+    """``|N_n|/|N_1|`` against odd n up to ``n_max`` for several alpha (the harmonic tables)."""
+    from .model import FractionalHIGS
+
+    plt = _plt()
+    n = np.arange(1, n_max + 1, 2)
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for a in (0.2, 0.5, 0.68, 1.0):
+        N = np.abs(FractionalHIGS(a, 1.0, 1.0).hosidf(n, omega))
+        ax.loglog(n, N / N[0], lw=0.8, label=f"alpha = {a:g}")
+    ax.set_xlabel("odd harmonic n")
+    ax.set_ylabel("|N_n| / |N_1|")
+    ax.legend(fontsize=7)
+    ax.set_title(f"Harmonics to n = {n_max} at omega = {omega:g} rad/s", fontsize=10)
+    return fig
+
+
+#: every figure, by the file stem that ``higsym reproduce`` uses
+FIGURES = {
+    "fig_HIGS": fig_higs,
+    "fig_HIGS_freq": fig_higs_freq,
+    "fig_single": fig_single,
+    "fig_sectore": fig_sector,
+    "fig_Fr_HIGS_freq": fig_fr_higs_freq,
+    "fig_FrHIGS_Imp": fig_frhigs_imp,
+    "fig_harmonics": fig_harmonics,
+    "fig_3rd": fig_third,
+    "fig_VaryAlpha": fig_vary_alpha,
+    "fig_harmonic_decay": fig_harmonic_decay,
+}
+
+__all__ = ["FIGURES"] + [f.__name__ for f in FIGURES.values()]
