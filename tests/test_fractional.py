@@ -72,3 +72,44 @@ def test_grunwald_letnikov_order_zero_and_one():
 def test_bad_input(bad):
     with pytest.raises(ValueError):
         bad()
+
+
+def test_product_integration_is_exact_for_piecewise_linear_input():
+    """I^nu of x(t) = t (linear, so its interpolant is exact) is t**(1 + nu)/Gamma(2 + nu)."""
+    from math import gamma
+
+    from higsym.fractional import hat_weights, product_weights
+
+    h, count = 1e-2, 400
+    t = np.arange(count) * h
+    for nu in (0.3, 0.68, 1.0):
+        A, B = product_weights(nu, 0.0, h, count)
+        y = np.convolve(t, hat_weights(A, B))[:count] - t[0] * (A - B)
+        np.testing.assert_allclose(y[1:], t[1:] ** (1 + nu) / gamma(2 + nu), rtol=1e-12)
+
+
+@pytest.mark.parametrize("order", [1.0, 0.32, 0.5])
+def test_fractional_low_pass_converges_to_its_frequency_response_at_second_order(order):
+    from higsym.fractional import fractional_low_pass
+
+    w, wr = 10.0, 1.0
+    errs = []
+    for M in (256, 1024):
+        T = 2 * np.pi / w
+        periods = int(40 / T) + 1
+        h = T / M
+        t = np.arange(periods * M) * h
+        y = fractional_low_pass(np.sin(w * t), h, order, wr)[-M:]
+        N1 = 2j * np.fft.rfft(y)[1] / M
+        ref = (1 + 1j * w / wr) ** -order
+        errs.append(abs(N1 - ref) / abs(ref))
+    assert errs[1] < 5e-6 and 14 < errs[0] / errs[1] < 18  # order 2: a factor 16 for 4x the samples
+
+
+def test_fractional_low_pass_bad_input():
+    from higsym.fractional import fractional_low_pass
+
+    with pytest.raises(ValueError, match="omega_r"):
+        fractional_low_pass(np.ones(8), 0.1, 0.5, 0.0)
+    with pytest.raises(ValueError, match="order"):
+        fractional_low_pass(np.ones(8), 0.1, 1.5, 1.0)

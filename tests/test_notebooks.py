@@ -24,3 +24,19 @@ def test_notebook_executes(path, monkeypatch):
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
     assert not [o for o in outputs if o.output_type == "error"]
     assert outputs  # the notebook shows something
+
+
+def test_reproduce_writes_executed_notebooks_with_outputs(tmp_path):
+    import nbformat
+
+    from higsym.reproduce import execute_notebooks
+
+    src = tmp_path / "nb"
+    src.mkdir()
+    (src / "01_tiny.py").write_text("# %%\nimport higsym\nprint(higsym.cutoff_omega_h(0.4))\n")
+    (src / "README.py").write_text("raise SystemExit('not a notebook')\n")  # not numbered: not executed
+    out = tmp_path / "out"
+    out.mkdir()
+    assert execute_notebooks(out, source=src) == ["01_tiny.ipynb"]
+    nb = nbformat.read(out / "01_tiny.ipynb", as_version=4)
+    assert nb.cells[0].outputs[0].text.startswith("0.7159")

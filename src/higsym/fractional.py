@@ -28,6 +28,16 @@ def _check_order(order: float) -> float:
     return q
 
 
+def _check_causal(x, h: float) -> np.ndarray:
+    """Finite samples ``x`` on a positive, finite step ``h`` (the causal operators' input)."""
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("x must be finite")
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"h must be positive and finite; got {h!r}")
+    return x
+
+
 def check_samples(t, x, name: str = "e") -> tuple[np.ndarray, np.ndarray, float]:
     """Validate a uniform, strictly increasing time grid and finite samples of equal length."""
     t = np.asarray(t, dtype=float)
@@ -123,11 +133,7 @@ def grunwald_letnikov(x, h: float, order: float) -> np.ndarray:
     applied at once by FFT convolution (``O(N log N)``).
     """
     q = _check_order(order)
-    x = np.asarray(x, dtype=float)
-    if not np.all(np.isfinite(x)):
-        raise ValueError("x must be finite")
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"h must be positive and finite; got {h!r}")
+    x = _check_causal(x, h)
     if q == 0:
         return x.copy()
     w = grunwald_weights(q, x.size)
@@ -180,11 +186,7 @@ def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray
     the first-order low-pass filter ``1/(1 + s/omega_r)``.
     """
     q = _check_order(order)
-    x = np.asarray(x, dtype=float)
-    if not np.all(np.isfinite(x)):
-        raise ValueError("x must be finite")
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"h must be positive and finite; got {h!r}")
+    x = _check_causal(x, h)
     if not (np.isfinite(omega_r) and omega_r > 0):
         raise ValueError(f"omega_r must be positive and finite (0 < omega_r < inf); got {omega_r!r}")
     if q == 0:
