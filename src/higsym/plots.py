@@ -5,20 +5,17 @@ Each function computes its data with higsym and returns a ``matplotlib.figure.Fi
 and phases in degrees (DESIGN.md conventions). Matplotlib is imported on first use; the
 notebooks and ``higsym reproduce`` save these figures.
 
-========================  ====================================================================
-function                  figure
-========================  ====================================================================
-:func:`fig_higs`          ``fig.HIGS``: HIGS response to ``sin t + 0.7 sin 3t``, modes shaded
-:func:`fig_higs_freq`     ``fig.HIGS freq``: describing function of the HIGS, varied omega_h, k_h
-:func:`fig_single`        ``fig:single``: sine responses of the fractional-order HIGS, alpha 1 -> 0
-:func:`fig_sector`        ``fig:sectore``: the same in the e-u plane, inside the sector
-:func:`fig_fr_higs_freq`  ``fig.Fr HIGS freq``: describing function for several alpha, regimes marked
-:func:`fig_frhigs_imp`    ``fig.FrHIGS Imp``: describing function of the generalized HIGS
-:func:`fig_harmonics`     ``fig:harmonics``: ``|N_n|``, n = 1..15, architectures a and b
-:func:`fig_third`         ``fig:3rd``: ``|N_3|`` against the phase of ``N_1``, both architectures
-:func:`fig_vary_alpha`    ``fig.VaryAlpha``: closed-loop step responses of the PID example
-:func:`fig_harmonic_decay` harmonic tables to high n: ``|N_n|`` against n
-========================  ====================================================================
+* :func:`bode`: any models' ``N_n`` (FractionalHIGS, GeneralizedHIGS, ParallelHIGS)
+* :func:`fig_higs`: ``fig.HIGS``: HIGS response to ``sin t + 0.7 sin 3t``, modes shaded
+* :func:`fig_higs_freq`: ``fig.HIGS freq``: describing function of the HIGS, varied omega_h, k_h
+* :func:`fig_single`: ``fig:single``: sine responses of the fractional-order HIGS, alpha 1 -> 0
+* :func:`fig_sector`: ``fig:sectore``: the same in the e-u plane, inside the sector
+* :func:`fig_fr_higs_freq`: ``fig.Fr HIGS freq``: describing function for several alpha, regimes marked
+* :func:`fig_frhigs_imp`: ``fig.FrHIGS Imp``: describing function of the generalized HIGS
+* :func:`fig_harmonics`: ``fig:harmonics``: ``|N_n|``, n = 1..15, architectures a and b
+* :func:`fig_third`: ``fig:3rd``: ``|N_3|`` against the phase of ``N_1``, both architectures
+* :func:`fig_vary_alpha`: ``fig.VaryAlpha``: closed-loop step responses of the PID example
+* :func:`fig_harmonic_decay`: harmonic tables to high n: ``|N_n|`` against n
 """
 
 from __future__ import annotations
@@ -53,6 +50,25 @@ def _bode_axes(title: str):
     for ax in axes:
         ax.grid(True, which="both", lw=0.3)
     return fig, axes
+
+
+def bode(models, omega=None, title: str = "Describing function", n: int = 1, **line_kw):
+    """Bode plot of ``N_n`` (default the describing function) of any models with ``hosidf``.
+
+    ``models``: a dict ``{label: model}`` or a sequence of models (labelled by their repr).
+
+    >>> from higsym import GeneralizedHIGS, ParallelHIGS
+    >>> fig = bode({"a": GeneralizedHIGS(0.68), "b": ParallelHIGS(0.5)}, np.logspace(-1, 3, 50))
+    >>> [line.get_label() for line in fig.axes[1].lines]
+    ['a', 'b']
+    """
+    w = np.logspace(-3, 4, 400) if omega is None else np.asarray(omega, dtype=float)
+    items = models.items() if isinstance(models, dict) else ((repr(m), m) for m in models)
+    fig, axes = _bode_axes(title)
+    for label, model in items:
+        _bode(axes, w, model.hosidf(n, w), label, **line_kw)
+    axes[0].legend(fontsize=7)
+    return fig
 
 
 def _mode_spans(ax, t, mode):
@@ -167,13 +183,10 @@ def fig_frhigs_imp():
     """Fig. ``fig.FrHIGS Imp``: ``N_1`` of the generalized HIGS (architecture a, cut-off tuned, omega_r = 1)."""
     from .architectures import GeneralizedHIGS
 
-    w = np.logspace(-2, 4, 500)
-    fig, axes = _bode_axes("Generalized HIGS, architecture a (omega_r = omega_cf = 1)")
-    for a in ALPHAS:
-        _bode(axes, w, GeneralizedHIGS(a).describing_function(w), f"alpha = {a:g}")
-    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
-    axes[1].axhline(-90, color="k", lw=0.6, ls=":")
-    axes[0].legend(fontsize=7, ncol=2)
+    fig = bode({f"alpha = {a:g}": GeneralizedHIGS(a) for a in ALPHAS}, np.logspace(-2, 4, 500),
+               "Generalized HIGS, architecture a (omega_r = omega_cf = 1)")
+    fig.axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
+    fig.axes[1].axhline(-90, color="k", lw=0.6, ls=":")
     return fig
 
 
@@ -264,4 +277,4 @@ FIGURES = {
     "fig_harmonic_decay": fig_harmonic_decay,
 }
 
-__all__ = ["FIGURES"] + [f.__name__ for f in FIGURES.values()]
+__all__ = ["FIGURES", "bode"] + [f.__name__ for f in FIGURES.values()]
