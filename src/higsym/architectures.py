@@ -72,6 +72,19 @@ def low_pass(omega_r: Any, omega: Any, dps: int | None = None):
     return complementary_filter(0, omega_r, omega, dps)
 
 
+def _combine_mp(n: Any, omega: Any, N: Any, dps: int, fn):
+    """``fn(n, omega, N_n)`` elementwise over broadcast ``n``, ``omega`` at ``dps`` + 10 digits, rounded to ``dps``."""
+    with mpmath.workdps(dps + 10):
+        n_b, w_b = np.broadcast_arrays(np.asarray(n, dtype=object), np.asarray(omega, dtype=object))
+        N_b = np.broadcast_to(np.asarray(N, dtype=object), n_b.shape)
+        out = np.empty(n_b.shape, dtype=object)
+        for idx in np.ndindex(n_b.shape):
+            out[idx] = fn(int(n_b[idx]), _params.to_mpf("omega", w_b[idx]), N_b[idx])
+    with mpmath.workdps(dps):
+        out = np.vectorize(lambda z: +z, otypes=[object])(out)
+    return out[()] if out.ndim == 0 else out
+
+
 @dataclass(frozen=True)
 class GeneralizedHIGS:
     """Architecture a: :class:`FractionalHIGS` ``(alpha, omega_h, k_h)`` then ``(1 + s/omega_r)**-(1-alpha)``.
@@ -108,16 +121,8 @@ class GeneralizedHIGS:
         N = self.fr.hosidf(n, omega, dps=dps)
         if dps is None:
             return N * complementary_filter(self.alpha, self.omega_r, np.multiply(n, omega))
-        with mpmath.workdps(dps + 10):
-            n_b, w_b = np.broadcast_arrays(np.asarray(n, dtype=object), np.asarray(omega, dtype=object))
-            N_b = np.broadcast_to(np.asarray(N, dtype=object), n_b.shape)
-            out = np.empty(n_b.shape, dtype=object)
-            for idx in np.ndindex(n_b.shape):
-                nw = int(n_b[idx]) * _params.to_mpf("omega", w_b[idx])
-                out[idx] = N_b[idx] * complementary_filter(self.alpha, self.omega_r, nw, dps + 10)
-        with mpmath.workdps(dps):
-            out = np.vectorize(lambda z: +z, otypes=[object])(out)
-        return out[()] if out.ndim == 0 else out
+        C = lambda k, w: complementary_filter(self.alpha, self.omega_r, k * w, mpmath.mp.dps)
+        return _combine_mp(n, omega, N, dps, lambda k, w, Nk: Nk * C(k, w))
 
     def describing_function(self, omega: Any, dps: int | None = None):
         """``N_1^a``: eq. ``Df`` of the fractional-order HIGS times ``C(j*omega)`` (Fig. ``fig.FrHIGS Imp``)."""
@@ -146,15 +151,9 @@ class ParallelHIGS:
             beta = float(self.beta)
             lp = low_pass(self.omega_r, omega)
             return beta * N + (1 - beta) * np.where(np.asarray(n) == 1, lp, 0)
-        with mpmath.workdps(dps):
-            beta = mpmath.mpf(self.beta)
-            n_b, w_b = np.broadcast_arrays(np.asarray(n, dtype=object), np.asarray(omega, dtype=object))
-            N_b = np.broadcast_to(np.asarray(N, dtype=object), n_b.shape)
-            out = np.empty(n_b.shape, dtype=object)
-            for idx in np.ndindex(n_b.shape):
-                lin = low_pass(self.omega_r, w_b[idx], dps) if int(n_b[idx]) == 1 else 0
-                out[idx] = beta * N_b[idx] + (1 - beta) * lin
-            return out[()] if out.ndim == 0 else out
+        beta = lambda: _params.to_mpf("beta", self.beta)
+        lp = lambda w: low_pass(self.omega_r, w, mpmath.mp.dps)
+        return _combine_mp(n, omega, N, dps, lambda k, w, Nk: beta() * Nk + (1 - beta()) * (lp(w) if k == 1 else 0))
 
     def describing_function(self, omega: Any, dps: int | None = None):
         """``N_1^b``."""
@@ -253,6 +252,32 @@ def _architecture(kind: str, x: float, omega_r: float, k_h: float):
     raise ValueError(f"architecture must be 'a' or 'b'; got {kind!r}")
 
 
+def _phase_curve(architecture: str, omega: Any, omega_r: Any, k_h: Any, samples: int = 201):
+    """``(xs, phases, phase_of)``: the phase of ``N_1`` in degrees on a parameter grid over [0, 1], and the function."""
+    w = _params.check_positive_scalar("omega", omega)
+    wr = _params.check_positive_scalar("omega_r", omega_r)
+    kh = _params.check_positive_scalar("k_h", k_h)
+    _architecture(architecture, 1.0, wr, kh)  # an unknown architecture raises here
+
+    def phase_of(x: float) -> float:
+        return _phase_deg(_architecture(architecture, x, wr, kh), w)
+
+    xs = np.linspace(0, 1, samples)
+    return xs, np.array([phase_of(x) for x in xs]), phase_of
+
+
+def _extrema(xs: np.ndarray, ph: np.ndarray, phase_of) -> tuple[float, float]:
+    from scipy.optimize import minimize_scalar
+
+    out = []
+    for sign in (1, -1):
+        i = int(np.argmin(sign * ph))
+        lo, hi = xs[max(i - 1, 0)], xs[min(i + 1, len(xs) - 1)]
+        r = minimize_scalar(lambda x: sign * phase_of(x), bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
+        out.append(sign * min(sign * ph[i], r.fun))
+    return out[0], out[1]
+
+
 def phase_range(architecture: str, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0,
                 samples: int = 201) -> tuple[float, float]:
     """``(lowest, highest)`` phase of ``N_1`` in degrees reachable over the parameter in [0, 1] at ``omega``.
@@ -261,52 +286,26 @@ def phase_range(architecture: str, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.
     uses the HIGS with the same cut-off, ``omega_h = k_h*omega_r``. The extrema are located on a
     ``samples``-point grid and refined by bounded minimization.
     """
-    from scipy.optimize import minimize_scalar
-
-    w = _params.check_positive_scalar("omega", omega)
-    wr = _params.check_positive_scalar("omega_r", omega_r)
-    kh = _params.check_positive_scalar("k_h", k_h)
-    xs = np.linspace(0, 1, samples)
-    ph = np.array([_phase_deg(_architecture(architecture, x, wr, kh), w) for x in xs])
-    out = []
-    for sign in (1, -1):
-        i = int(np.argmin(sign * ph))
-        lo, hi = xs[max(i - 1, 0)], xs[min(i + 1, samples - 1)]
-        best = sign * ph[i]
-        if hi > lo:
-            r = minimize_scalar(lambda x: sign * _phase_deg(_architecture(architecture, x, wr, kh), w),
-                                bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
-            best = min(best, r.fun)
-        out.append(sign * best)
-    return out[0], out[1]
+    return _extrema(*_phase_curve(architecture, omega, omega_r, k_h, samples))
 
 
 def _solve_for_phase(architecture: str, name: str, target_deg: Any, omega: Any, omega_r: Any, k_h: Any) -> float:
     from scipy.optimize import brentq
 
     target = float(target_deg)
-    w = _params.check_positive_scalar("omega", omega)
-    wr = _params.check_positive_scalar("omega_r", omega_r)
-    kh = _params.check_positive_scalar("k_h", k_h)
-    lo, hi = phase_range(architecture, w, wr, kh)
+    xs, ph, phase_of = _phase_curve(architecture, omega, omega_r, k_h)
+    lo, hi = _extrema(xs, ph, phase_of)
     if not (lo <= target <= hi):
         raise ValueError(f"target phase {target} deg is not reachable by architecture {architecture} at "
-                         f"omega = {w}: the reachable range over {name} in [0, 1] is [{lo:.4f}, {hi:.4f}] deg")
-    xs = np.linspace(0, 1, 201)
-    g = np.array([_phase_deg(_architecture(architecture, x, wr, kh), w) - target for x in xs])
-    roots = []
-    for i in range(len(xs) - 1):
+                         f"omega = {float(omega)}: the reachable range over {name} in [0, 1] is "
+                         f"[{lo:.4f}, {hi:.4f}] deg")
+    g = ph - target
+    for i in range(len(xs) - 1):  # the smallest parameter first
         if g[i] == 0:
-            roots.append(xs[i])
-        elif g[i] * g[i + 1] < 0:
-            roots.append(brentq(lambda x: _phase_deg(_architecture(architecture, x, wr, kh), w) - target,
-                                xs[i], xs[i + 1], xtol=1e-14))
-    if g[-1] == 0:
-        roots.append(1.0)
-    if not roots:  # the target is an extremum between grid points
-        i = int(np.argmin(np.abs(g)))
-        roots.append(xs[i])
-    return float(roots[0])
+            return float(xs[i])
+        if g[i] * g[i + 1] < 0:
+            return float(brentq(lambda x: phase_of(x) - target, xs[i], xs[i + 1], xtol=1e-14))
+    return float(xs[int(np.argmin(np.abs(g)))])  # the target is the last point or an extremum between points
 
 
 def alpha_for_phase(target_deg: Any, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0) -> float:
@@ -322,5 +321,6 @@ def beta_for_phase(target_deg: Any, omega: Any, omega_r: Any = 1.0, k_h: Any = 1
     return _solve_for_phase("b", "beta", target_deg, omega, omega_r, k_h)
 
 
-__all__ = ["ThirdHarmonicCurves", "third_harmonic_curves", "SimulatedArchitecture", "simulated_harmonics", "cutoff_omega_h", "complementary_filter", "low_pass", "GeneralizedHIGS", "ParallelHIGS",
-           "phase_range", "alpha_for_phase", "beta_for_phase"]
+__all__ = ["cutoff_omega_h", "complementary_filter", "low_pass", "GeneralizedHIGS", "ParallelHIGS",
+           "phase_range", "alpha_for_phase", "beta_for_phase", "ThirdHarmonicCurves", "third_harmonic_curves",
+           "SimulatedArchitecture", "simulated_harmonics"]
