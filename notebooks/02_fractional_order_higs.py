@@ -17,14 +17,12 @@
 # derivation below is a function of `higsym.symbolic`; the notebook only displays them.
 
 # %%
-import numpy as np
 import sympy as sp
 from IPython.display import Math, display
 
 from higsym import FractionalHIGS, plots
 from higsym.symbolic import harmonics as sh
 from higsym.symbolic import model, switching
-from higsym.symbolic.symbols import tau
 
 # %% [markdown]
 # Eq. `Frsin`: the fractional derivative of the sine input, and the integrator-mode output

@@ -7,7 +7,6 @@ must be within 1e-12*|N_1| of mpmath, or raise; it may never return a wrong numb
 
 import itertools
 
-import mpmath
 import numpy as np
 import pytest
 

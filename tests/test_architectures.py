@@ -3,7 +3,6 @@
 import mpmath
 import numpy as np
 import pytest
-import sympy as sp
 
 from higsym import FractionalHIGS
 from higsym.architectures import (GeneralizedHIGS, ParallelHIGS, alpha_for_phase, beta_for_phase,

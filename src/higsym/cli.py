@@ -7,7 +7,6 @@ import sys
 from typing import Sequence
 
 import mpmath
-import numpy as np
 
 from . import __version__
 from .switching import regime, switching_angle

@@ -114,8 +114,8 @@ class StepResponse:
         return float(np.max(np.abs(self.control)))
 
     def metrics(self) -> dict:
-        return {"alpha": self.alpha, "overshoot_pct": self.overshoot, "rise_time": self.rise_time,
-                "settling_time": self.settling_time, "peak_control": self.peak_control}
+        return {"alpha": self.alpha, "overshoot_pct": self.overshoot, "rise_time_s": self.rise_time,
+                "settling_time_s": self.settling_time, "peak_control": self.peak_control}
 
 
 def _crossing(t, y, level):

@@ -129,9 +129,8 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True) ->
         return names
 
     def pid_table():
-        rows = [(r.alpha, r.overshoot, r.rise_time, r.settling_time, r.peak_control) for r in responses]
-        return _write_table(outdir, "pid_metrics", ("alpha", "overshoot_pct", "rise_time_s", "settling_time_s",
-                                                    "peak_control"), rows,
+        metrics = [r.metrics() for r in responses]
+        return _write_table(outdir, "pid_metrics", tuple(metrics[0]), [tuple(m.values()) for m in metrics],
                             "PID example (Section IV): unit-step metrics, 2 % settling band, t_end = 0.05 s")
 
     def errata_report():
