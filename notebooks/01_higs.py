@@ -28,7 +28,7 @@ from higsym.symbolic.symbols import gamma, k_h, omega, omega_h
 
 # %% [markdown]
 # The describing function at `alpha = 1`, from the integral of the four-interval output
-# (eqs. `eq:anbn`, `a1b1`, normalized as DESIGN.md says), with `gamma` kept as a symbol:
+# (eqs. `eq:anbn`, `a1b1`, normalized as docs/conventions.md says), with `gamma` kept as a symbol:
 
 # %%
 N1 = sh.describing_function_alpha1()

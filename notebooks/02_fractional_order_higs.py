@@ -59,7 +59,7 @@ display(Math(r"\omega_b = " + sp.latex(switching.regime_boundary_frequency())))
 print(model.half_wave_symmetry(), sh.harmonics_vanish_for_even_n().T)
 
 # %% [markdown]
-# The harmonic coefficients for `n = 1` (eq. `a1b1`, normalized by DESIGN.md: twice the printed
+# The harmonic coefficients for `n = 1` (eq. `a1b1`, normalized by docs/conventions.md: twice the printed
 # `1/T` form) and for odd `n >= 3` (eq. `eq:anbn`):
 
 # %%

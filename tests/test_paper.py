@@ -1,5 +1,6 @@
 """Every transcription stands, token by token, in the paper's LaTeX source under its label."""
 
+import os
 import re
 from pathlib import Path
 
@@ -9,8 +10,9 @@ import sympy as sp
 from higsym import paper
 from higsym.symbolic.symbols import alpha, e_hat, gamma, k_h, omega, omega_h
 
-# shared/ lies beside the checkout, for the developers and for CI
-SOURCE = Path(__file__).resolve().parents[2] / "shared" / "paper" / "generalizing-higs-fractional-calculus.tex"
+# The paper's LaTeX source is not part of the repository. These checks run where it is given
+# (.ci/run gives it); a path that is given but missing is a failure, not a skip.
+SOURCE_VARIABLE = "HIGSYM_PAPER_SOURCE"
 
 
 def _tokens(text: str) -> str:
@@ -19,7 +21,14 @@ def _tokens(text: str) -> str:
 
 @pytest.fixture(scope="module")
 def source() -> str:
-    return SOURCE.read_text()
+    given = os.environ.get(SOURCE_VARIABLE)
+    if not given:
+        pytest.skip(f"the paper's LaTeX source is not part of the repository; set {SOURCE_VARIABLE}"
+                    " to its path to check the transcriptions against it")
+    path = Path(given)
+    if not path.is_file():
+        pytest.fail(f"{SOURCE_VARIABLE}={given!r} is not a file")
+    return path.read_text()
 
 
 def _labels_around(src: str, pos: int) -> list[str]:

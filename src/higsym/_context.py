@@ -1,6 +1,6 @@
 """Two arithmetic contexts with one interface, so each algorithm is written once.
 
-In the manner of mpmath's contexts (DESIGN.md, "Style"): :data:`FLOAT64` evaluates with
+In the manner of mpmath's contexts (the style of mpmath's contexts): :data:`FLOAT64` evaluates with
 numpy ufuncs on float64 arrays, :data:`MP` with mpmath at the current working precision
 on scalars. ``where`` selects without branching for numpy, with a plain ``if`` for mpmath; pi comes
 from :func:`pi`, since mpmath's depends on the working precision.

@@ -1,6 +1,6 @@
 """Atomic file output: write to a temporary name in the target folder, then rename.
 
-An error (or an interrupt) while writing leaves no partial file behind (DESIGN.md, "Numerics").
+An error (or an interrupt) while writing leaves no partial file behind (docs/conventions.md, "Numerics").
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Validation and conversion of user parameters (one place for every public entry point).
 
 Invalid input raises ``ValueError`` (or ``TypeError`` for a wrong kind of object) whose
-message names the parameter, its value and the allowed range (DESIGN.md, "Numerics").
+message names the parameter, its value and the allowed range (docs/conventions.md, "Numerics").
 """
 
 from __future__ import annotations

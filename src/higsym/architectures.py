@@ -2,7 +2,7 @@
 
 * Architecture a, :class:`GeneralizedHIGS` (the paper's ``\\mathscr{H}``, Fig. ``fig:ArchA``):
   the fractional-order HIGS followed by the complementary filter
-  ``C(s) = (1 + s/omega_r)**-(1 - alpha)`` (DESIGN.md). The filter is linear and acts on
+  ``C(s) = (1 + s/omega_r)**-(1 - alpha)`` (docs/conventions.md). The filter is linear and acts on
   every harmonic of the HIGS output: ``N_n^a(omega) = N_n(omega)*C(j*n*omega)``, hence the
   text's ``1/n**(1 - alpha)`` attenuation of the harmonics far above ``omega_r``.
 * Architecture b, :class:`ParallelHIGS` (Fig. ``fig:ArchB``, after PI+CI):

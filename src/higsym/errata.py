@@ -132,7 +132,7 @@ def find_errata() -> list[Erratum]:
     design = dict(alpha="0.68", omega_h=1, omega=100, k_h=1)
     a, wh, kh, w = "0.68", 1, 1, 100
 
-    # a1b1, a_1: the gain term. Compared in the paper's own 1/T normalization (half of DESIGN's).
+    # a1b1, a_1: the gain term. Compared in the paper's own 1/T normalization (half of docs/conventions.md's).
     a1_derived, b1_derived = sh.coefficients_direct(1)
     a1_printed = paper.equation("a1b1", "a_1").expr
     if not agrees(a1_printed, a1_derived / 2):
@@ -219,7 +219,7 @@ def agreements() -> dict[str, bool]:
         "eq:gamma (where k_h omega^alpha > omega_h cos(pi alpha/2))": agrees(
             sp.tan(paper.equation("eq:gamma", "gamma").expr / 2), sp.tan(ss.gamma_closed_form() / 2)),
         "Df": paper.equation("Df", "D(omega, e_hat)").expr == (sp.Symbol("b_1") + sp.I * sp.Symbol("a_1")) / e_hat,
-        "Fourier (a_0/2 convention, as DESIGN.md)": paper.equation("Fourier", "a_0 term").expr == sp.Symbol("a_0") / 2,
+        "Fourier (a_0/2 convention, as docs/conventions.md)": paper.equation("Fourier", "a_0 term").expr == sp.Symbol("a_0") / 2,
     }
     return res
 

@@ -1,4 +1,4 @@
-"""Fractional operators on sampled signals, for time-domain work (route 3 of DESIGN.md).
+"""Fractional operators on sampled signals, for time-domain work (route 3 of docs/conventions.md).
 
 * :class:`PeriodicSignal`: a uniformly sampled period of a periodic signal as its
   trigonometric interpolant; ``D^q`` is then exact (Liouville derivative, lower terminal

@@ -70,7 +70,7 @@ def coefficients(alpha: Any, omega_h: Any, k_h: Any, n: Any, omega: Any, e_hat: 
                  dps: int | None = None):
     """Fourier coefficients ``(a_n, b_n)`` of the steady-state output for ``e = e_hat*sin(omega*t)``.
 
-    DESIGN.md normalization: ``a_n = (1/pi) int_0^{2pi} u cos(n tau) dtau``. ``n`` and
+    Normalization of docs/conventions.md: ``a_n = (1/pi) int_0^{2pi} u cos(n tau) dtau``. ``n`` and
     ``omega`` broadcast like numpy ufuncs. With ``dps`` the result is mpmath numbers (an
     object array for array input), correct to ``dps`` digits; parameters are then taken
     exactly as given (``"0.68"`` is the decimal 0.68).

@@ -1,8 +1,8 @@
 """The paper's equations exactly as printed, transcribed into SymPy by reading their LaTeX.
 
-Each :class:`PrintedEquation` keeps the LaTeX text copied from
-``../shared/paper/generalizing-higs-fractional-calculus.tex`` (``tests/test_paper.py``
-checks, token by token, that it stands in the source under its label) and the SymPy form
+Each :class:`PrintedEquation` keeps the LaTeX text copied from the paper's LaTeX source
+(``tests/test_paper.py`` checks, token by token, that it stands in the source under its
+label, when the source is given by ``HIGSYM_PAPER_SOURCE``) and the SymPy form
 read from that text by :func:`higsym.symbolic.latex.read`. :mod:`higsym.errata` compares
 them with the derivation. This module imports SymPy: it is not loaded by ``import higsym``.
 """

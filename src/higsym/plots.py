@@ -2,7 +2,7 @@
 
 Each function computes its data with higsym and returns a ``matplotlib.figure.Figure``
 (lines carry labels, so tests and notebooks can read the curves back). Magnitudes are in dB
-and phases in degrees (DESIGN.md conventions). Matplotlib is imported on first use; the
+and phases in degrees (docs/conventions.md). Matplotlib is imported on first use; the
 notebooks and ``higsym reproduce`` save these figures.
 
 * :func:`bode`: any models' ``N_n`` (FractionalHIGS, GeneralizedHIGS, ParallelHIGS)

@@ -1,10 +1,10 @@
-"""Route 2 of DESIGN.md: harmonics by mpmath quadrature of the model's piecewise output.
+"""Route 2 of docs/conventions.md: harmonics by mpmath quadrature of the model's piecewise output.
 
 The steady-state output is built piece by piece from the model, not from the closed form:
 the integrator branch integrates the rate of eq. ``Frsin`` from each zero crossing, the gain
 branch is ``k_h*e``, and the switching angle comes from a root search on eq. ``eq:gamma calc``
 (:func:`higsym.switching.switching_angle_by_root_finding`). The standard coefficients of
-DESIGN.md are then integrated over the whole period ``[0, 2*pi]`` (no symmetry assumed),
+docs/conventions.md are then integrated over the whole period ``[0, 2*pi]`` (no symmetry assumed),
 with Gauss-Legendre rules on sub-intervals short enough that the rule is exact to far
 beyond the working precision for every harmonic requested.
 """

@@ -1,7 +1,7 @@
-"""Route 3 of DESIGN.md: a time-domain simulator of eq. ``eq.FrHIGSSS`` and its steady-state FFT.
+"""Route 3 of docs/conventions.md: a time-domain simulator of eq. ``eq.FrHIGSSS`` and its steady-state FFT.
 
 The simulator starts from the input samples and the region definitions only; it never
-calls the closed forms or gamma. The model (DESIGN.md, "The model"):
+calls the closed forms or gamma. The model (docs/conventions.md, "The model"):
 
 * integrator mode ``F_1``: ``du/dt = omega_h*D^{1-alpha}(e)``;
 * upper gain mode ``F_2``: ``u = k_h*e``; lower gain mode ``F_3``: ``u = 0``;
@@ -314,7 +314,7 @@ def simulated_harmonics(model, omega: float, n_max: int, e_hat: float = 1.0, sam
     The input ``e_hat*sin(omega*t)`` is simulated from ``u = 0`` at ``t = 0`` for
     ``periods`` periods with the periodic (lower terminal minus infinity) fractional
     derivative; the steady state is checked by comparing the last two periods, and the FFT
-    of the last period gives ``a_n, b_n`` in the DESIGN.md convention.
+    of the last period gives ``a_n, b_n`` in the convention of docs/conventions.md.
     """
     from . import _params
 

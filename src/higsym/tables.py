@@ -1,7 +1,7 @@
 """Harmonic tables to high order: ``a_n``, ``b_n``, ``|N_n|`` and the phase of ``N_n``.
 
 For any model with ``hosidf(n, omega, dps)`` (:class:`higsym.FractionalHIGS`, the
-generalized architectures), for ``e_hat = 1`` so that ``N_n = b_n + 1j*a_n`` (DESIGN.md
+generalized architectures), for ``e_hat = 1`` so that ``N_n = b_n + 1j*a_n`` (docs/conventions.md
 convention; eq. ``eq:anbn``), at one or many frequencies, odd ``n`` up to
 :data:`MAX_N` (even rows, all zero by half-wave symmetry, on request). Formats:
 

@@ -1,4 +1,4 @@
-"""The verification gate of the emitted harmonic kernel (DESIGN.md, "Three independent routes").
+"""The verification gate of the emitted harmonic kernel (docs/conventions.md, "Three independent routes").
 
 A kernel (the pair of modules in :mod:`higsym._generated`, or a freshly emitted pair that
 is not yet written) is checked on a recorded grid that covers every regime and both

@@ -1,6 +1,6 @@
 """Harmonic coefficients ``a_n``, ``b_n`` of the steady-state output, derived with SymPy.
 
-Normalization of DESIGN.md: ``a_n = (1/pi) int_0^{2pi} u(tau) cos(n tau) dtau`` (likewise
+Normalization of docs/conventions.md: ``a_n = (1/pi) int_0^{2pi} u(tau) cos(n tau) dtau`` (likewise
 ``b_n``), ``N_n = (b_n + 1j*a_n)/e_hat`` (eq. ``Df`` for ``n = 1``).
 
 Two derivations, shown equal in ``tests/test_symbolic.py``:

@@ -54,7 +54,7 @@ def region_F3() -> sp.Boolean:
 
 
 def sine_input() -> sp.Expr:
-    """The input ``e(t) = e_hat*sin(omega*t)`` (DESIGN.md conventions)."""
+    """The input ``e(t) = e_hat*sin(omega*t)`` (docs/conventions.md)."""
     return e_hat * sp.sin(omega * t)
 
 

@@ -1,6 +1,6 @@
 """Every SymPy symbol of higsym, declared once with its assumptions.
 
-Names follow the paper (DESIGN.md, "Conventions"): ``alpha`` is the order of the
+Names follow the paper (docs/conventions.md, "Harmonic convention"): ``alpha`` is the order of the
 fractional integrator (``0 <= alpha <= 1``), ``omega_h`` the integrator frequency,
 ``k_h`` the gain, ``omega`` the input frequency, ``e_hat`` the input amplitude,
 ``tau = omega*t`` the phase, ``gamma`` the switching angle and ``n`` the harmonic.
