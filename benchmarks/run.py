@@ -164,7 +164,7 @@ def bench_simulator_convergence() -> list[tuple[str, str]]:
 
 
 def bench_gl_order() -> tuple[str, str]:
-    from higsym.fractional import grunwald_letnikov
+    from higsym.timedomain.operators import grunwald_letnikov
 
     f = lambda s: s**2 * np.exp(-s) * np.sin(2 * s)  # noqa: E731
     with mpmath.workdps(25):

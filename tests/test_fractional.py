@@ -4,7 +4,7 @@ import mpmath
 import numpy as np
 import pytest
 
-from higsym.fractional import PeriodicSignal, grunwald_letnikov, spectral_derivative
+from higsym.timedomain.operators import PeriodicSignal, grunwald_letnikov, spectral_derivative
 
 
 @pytest.mark.parametrize("q", [0.0, 0.05, 0.32, 0.5, 0.9, 1.0])
@@ -78,7 +78,7 @@ def test_product_integration_is_exact_for_piecewise_linear_input():
     """I^nu of x(t) = t (linear, so its interpolant is exact) is t**(1 + nu)/Gamma(2 + nu)."""
     from math import gamma
 
-    from higsym.fractional import hat_weights, product_weights
+    from higsym.timedomain.operators import hat_weights, product_weights
 
     h, count = 1e-2, 400
     t = np.arange(count) * h
@@ -90,7 +90,7 @@ def test_product_integration_is_exact_for_piecewise_linear_input():
 
 @pytest.mark.parametrize("order", [1.0, 0.32, 0.5])
 def test_fractional_low_pass_converges_to_its_frequency_response_at_second_order(order):
-    from higsym.fractional import fractional_low_pass
+    from higsym.timedomain.filters import fractional_low_pass
 
     w, wr = 10.0, 1.0
     errs = []
@@ -107,7 +107,7 @@ def test_fractional_low_pass_converges_to_its_frequency_response_at_second_order
 
 
 def test_fractional_low_pass_bad_input():
-    from higsym.fractional import fractional_low_pass
+    from higsym.timedomain.filters import fractional_low_pass
 
     with pytest.raises(ValueError, match="omega_r"):
         fractional_low_pass(np.ones(8), 0.1, 0.5, 0.0)

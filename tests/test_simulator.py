@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from higsym import FractionalHIGS, simulate, simulated_harmonics
-from higsym.fractional import spectral_derivative
-from higsym.simulator import INTEGRATOR, LOWER_GAIN, UPPER_GAIN
+from higsym.timedomain.operators import spectral_derivative
+from higsym.timedomain.events import INTEGRATOR, LOWER_GAIN, UPPER_GAIN
 
 GRID = [(a, w, wh, kh) for a in (0.05, 0.2, 0.5, 0.8, 1.0) for w in (1e-3, 1e-1, 1.0, 10.0, 1e3)
         for wh, kh in ((1.0, 1.0), (3.0, 0.5))]
@@ -122,7 +122,7 @@ def test_causal_method_at_alpha1_equals_periodic():
     n = 4000
     t = np.arange(2 * n) * (2 * np.pi / n)
     e = np.sin(t)
-    causal = simulate(m, t, e, method="causal", edot=np.cos(t))
+    causal = simulate(m, t, e, method="causal")
     periodic = simulate(m, t[:n], e[:n], periods=2)
     assert np.max(np.abs(causal.u - periodic.u)) < 1e-5
 
@@ -133,7 +133,7 @@ def test_causal_method_approaches_periodic_steady_state():
     periods = 12
     t = np.arange(periods * n) * (2 * np.pi / n)
     e = np.sin(t)
-    causal = simulate(m, t, e, method="causal", edot=np.cos(t))
+    causal = simulate(m, t, e, method="causal")
     periodic = simulate(m, t[:n], e[:n], periods=periods)
     d = np.abs(causal.u - periodic.u).reshape(periods, n).max(axis=1)
     assert d[-1] < 0.5 * d[1] and d[-1] < 0.05  # the GL memory transient decays

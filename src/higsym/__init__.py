@@ -35,7 +35,7 @@ __all__ = [
 def __getattr__(name: str):
     # the simulator pulls in scipy: load it on first use so that `import higsym` stays light
     if name in ("simulate", "simulated_harmonics"):
-        from . import simulator as _sim
+        from .timedomain import simulator as _sim
 
         return getattr(_sim, name)
     raise AttributeError(f"module 'higsym' has no attribute {name!r}")

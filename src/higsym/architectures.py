@@ -174,15 +174,15 @@ def simulated_harmonics(model, omega: float, n_max: int, samples_per_period: int
                         settle: float = 30.0) -> SimulatedArchitecture:
     """HOSIDF of architecture a or b from a time-domain simulation (route 3 for the architectures).
 
-    The fractional-order HIGS (or HIGS) is simulated by :func:`higsym.simulator.simulate` from
+    The fractional-order HIGS (or HIGS) is simulated by :func:`higsym.timedomain.simulator.simulate` from
     the region logic; its periodic steady state is repeated and filtered causally from rest by
-    :func:`higsym.fractional.fractional_low_pass` (``(1 + s/omega_r)**-(1-alpha)``, or the
+    :func:`higsym.timedomain.filters.fractional_low_pass` (``(1 + s/omega_r)**-(1-alpha)``, or the
     low-pass filter of architecture b applied to the input) for ``settle/omega_r`` seconds,
     so that the filter's start-up transient has decayed (as ``exp(-settle)``); the FFT of
     the last period gives ``N_n``.
     """
-    from .fractional import fractional_low_pass
-    from .simulator import simulate
+    from .timedomain.filters import fractional_low_pass
+    from .timedomain.simulator import simulate
 
     w = _params.check_positive_scalar("omega", omega)
     if isinstance(model, GeneralizedHIGS):

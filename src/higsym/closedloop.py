@@ -27,7 +27,7 @@ an input held over each step; ``H`` is the projection form of the fractional-ord
 ``J = I^alpha v``, projected onto the sector ``[0, k_h*v]``, whose faces are ``F_2`` and
 ``F_3``); ``I^alpha`` and the complementary filter ``(1 + s/omega_r)**-(1 - alpha)`` are
 computed online with their full memory by product integration on the piecewise-linear
-interpolant (:func:`higsym.fractional.product_weights`), one dot product per step.
+interpolant (:func:`higsym.timedomain.operators.product_weights`), one dot product per step.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ import numpy as np
 
 from . import _params
 from .architectures import cutoff_omega_h
-from .fractional import hat_weights, product_weights
+from .timedomain.operators import hat_weights, product_weights
 
 OMEGA_C = 200 * math.pi
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)

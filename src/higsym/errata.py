@@ -21,7 +21,7 @@ import sympy as sp
 from . import paper
 from .harmonics import coefficients, describing_function
 from .model import FractionalHIGS
-from .simulator import UPPER_GAIN, simulate, simulated_harmonics
+from .timedomain.simulator import UPPER_GAIN, simulate, simulated_harmonics
 from .switching import regime_boundary_frequency, switching_angle
 from .symbolic import harmonics as sh
 from .symbolic import model as sm

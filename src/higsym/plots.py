@@ -88,7 +88,7 @@ def _mode_spans(ax, t, mode):
 def fig_higs():
     """Fig. ``fig.HIGS``: the HIGS (omega_h = k_h = 1) driven by ``sin t + 0.7 sin 3t`` (periodic steady state)."""
     from .model import HIGS
-    from .simulator import simulate
+    from .timedomain.simulator import simulate
 
     plt = _plt()
     t = np.linspace(0, 2 * np.pi, 4096, endpoint=False)
@@ -122,7 +122,7 @@ def fig_higs_freq():
 
 def _steady_outputs(alphas, w=3.0, M=2048):
     from .model import FractionalHIGS
-    from .simulator import simulate
+    from .timedomain.simulator import simulate
 
     t = np.linspace(0, 2 * np.pi / w, M, endpoint=False)
     e = np.sin(w * t)

@@ -7,7 +7,7 @@ branches of the kernel:
 * against route 2, :mod:`higsym.quadrature` (mpmath Gauss-Legendre quadrature of the
   model's piecewise output at 40 digits, gamma by root finding), for odd ``n <= 101``: the
   float64 module and the mpmath module (at 50 digits);
-* against route 3, :mod:`higsym.simulator` (the time-domain simulator's steady-state FFT),
+* against route 3, :mod:`higsym.timedomain.simulator` (the time-domain simulator's steady-state FFT),
   for odd ``n <= 25``.
 
 Errors are relative to ``|N_1|`` at the grid point. ``derivations/generate.py`` writes
@@ -149,7 +149,7 @@ def verify(modules: tuple[ModuleType, ModuleType] | None = None, simulator: bool
         record("mpmath(50) vs quadrature(40)", float(err), point)
         if simulator:
             from .model import FractionalHIGS
-            from .simulator import simulated_harmonics
+            from .timedomain.simulator import simulated_harmonics
 
             sim = simulated_harmonics(FractionalHIGS(float(alpha), float(omega_h), float(k_h)), float(omega),
                                       SIMULATOR_N_MAX, samples=SIMULATOR_SAMPLES)

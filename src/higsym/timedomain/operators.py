@@ -3,13 +3,16 @@
 * :class:`PeriodicSignal`: a uniformly sampled period of a periodic signal as its
   trigonometric interpolant; ``D^q`` is then exact (Liouville derivative, lower terminal
   minus infinity, eq. ``eq:LC``): each harmonic ``c*exp(j*k*w0*t)`` is multiplied by
-  ``(j*k*w0)**q``, which for a sine is eq. ``Frsin``.
+  ``(j*k*w0)**q``, which for a sine is eq. ``Frsin``. On the sampling grid itself every
+  operator is one inverse FFT (``O(N log N)``).
+* :func:`causal_integral_and_rate`: ``I^alpha x`` and its derivative ``D^{1-alpha} x``
+  (Riemann-Liouville, lower terminal ``t[0]``, the signal at rest before it) of the
+  piecewise-linear interpolant of the samples, exactly, on the grid, by FFT convolution.
 * :func:`grunwald_letnikov`: ``D^q`` of a causal signal that starts from rest at ``t[0]``,
   first order in the step, with the whole memory applied by FFT convolution.
-* :func:`fractional_low_pass`: the causal filter ``(1 + s/omega_r)**-order`` of a signal at
-  rest before ``t[0]``: the complementary filter of the generalized HIGS (``order = 1 - alpha``)
-  and, at ``order = 1``, the first-order low-pass filter of architecture b. Exact for the
-  piecewise-linear interpolant of the samples (product integration), so second order in the step.
+* :func:`product_weights`: the moments behind the product-integration rules, shared with the
+  streaming memories of :mod:`higsym.timedomain.memory` and the filters of
+  :mod:`higsym.timedomain.filters`.
 """
 
 from __future__ import annotations
@@ -20,15 +23,14 @@ from scipy.special import gamma as gamma_fn
 from scipy.special import gammainc
 
 
-
-def _check_order(order: float) -> float:
+def check_order(order: float) -> float:
     q = float(order)
     if not (0.0 <= q <= 1.0):
         raise ValueError(f"order must be in [0, 1]; got {order!r}")
     return q
 
 
-def _check_causal(x, h: float) -> np.ndarray:
+def check_causal(x, h: float) -> np.ndarray:
     """Finite samples ``x`` on a positive, finite step ``h`` (the causal operators' input)."""
     x = np.asarray(x, dtype=float)
     if not np.all(np.isfinite(x)):
@@ -91,34 +93,92 @@ class PeriodicSignal:
             m = np.where(self.k > 0, np.power(kw, q) * np.exp(0.5j * np.pi * q), 1.0 if q == 0 else 0.0)
         return m
 
-    def evaluate(self, t, q: float = 0.0) -> np.ndarray:
-        """``D^q x(t)`` for ``q >= 0`` (``q = 0``: the value; ``q = 1``: the derivative)."""
+    def _antiderivative_coefficients(self, q: float) -> np.ndarray:
+        kw = self.k * self.w0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.k > 0, self.c * self._multiplier(q) / (1j * np.where(self.k > 0, kw, 1.0)), 0.0)
+
+    def _sum(self, t, coef: np.ndarray, chunk: int = 2048) -> np.ndarray:
+        """``Re sum coef_k exp(j k w0 (t - t0))`` at arbitrary times, in chunks of bounded memory."""
         t = np.asarray(t, dtype=float)
-        phase = np.exp(1j * np.multiply.outer(t - self.t0, self.k * self.w0))
-        return (phase @ (self.c * self._multiplier(q))).real
+        flat = t.ravel()
+        out = np.empty(flat.size)
+        step = max(1, (1 << 22) // max(self.k.size, 1))  # at most 4M complex entries at once
+        for i in range(0, flat.size, min(step, chunk)):
+            part = flat[i:i + min(step, chunk)]
+            out[i:i + part.size] = (np.exp(1j * np.multiply.outer(part - self.t0, self.k * self.w0)) @ coef).real
+        return out.reshape(t.shape)
+
+    def evaluate(self, t, q: float = 0.0) -> np.ndarray:
+        """``D^q x(t)`` for ``q >= 0`` (``q = 0``: the value; ``q = 1``: the derivative) at any times."""
+        return self._sum(t, self.c * self._multiplier(q))
 
     def integral_of_derivative(self, t, q: float) -> np.ndarray:
         """``int^t D^q x``: the periodic antiderivative of ``D^q x``, plus ``mean*(t - t0)`` at q = 0."""
         t = np.asarray(t, dtype=float)
-        kw = self.k * self.w0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            coef = np.where(self.k > 0, self.c * self._multiplier(q) / (1j * np.where(self.k > 0, kw, 1.0)), 0.0)
-        phase = np.exp(1j * np.multiply.outer(t - self.t0, kw))
         drift = self.mean * (t - self.t0) if q == 0 else 0.0
-        return (phase @ coef).real + drift
+        return self._sum(t, self._antiderivative_coefficients(q)) + drift
+
+    def _on_grid(self, coef: np.ndarray) -> np.ndarray:
+        full = np.zeros(self.N // 2 + 1, dtype=complex)
+        full[self.k] = coef
+        full[1:] /= 2
+        if self.N % 2 == 0:
+            full[-1] *= 2  # the Nyquist bin was halved once in __init__
+        return np.fft.irfft(full * self.N, n=self.N)
+
+    def grid(self, q: float = 0.0) -> np.ndarray:
+        """``D^q x`` at the ``N`` samples of the period, by one inverse FFT."""
+        return self._on_grid(self.c * self._multiplier(q))
+
+    def grid_integral_of_derivative(self, q: float) -> np.ndarray:
+        """:meth:`integral_of_derivative` at the ``N`` samples of the period, by one inverse FFT."""
+        drift = self.mean * self.h * np.arange(self.N) if q == 0 else 0.0
+        return self._on_grid(self._antiderivative_coefficients(q)) + drift
 
 
 def spectral_derivative(x, h: float, order: float) -> np.ndarray:
     """``D^order`` of one uniformly sampled period (exact for band-limited signals)."""
-    q = _check_order(order)
+    q = check_order(order)
     x = np.asarray(x, dtype=float)
     t = np.arange(x.size) * h
     return PeriodicSignal(t, x, rel_cutoff=0.0).evaluate(t, q)
 
 
+def causal_integral_and_rate(x, h: float, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(I^alpha x, D^{1-alpha} x)`` on the grid for the piecewise-linear interpolant of ``x``.
+
+    The signal is at rest before ``t[0]`` (lower terminal ``t[0]``; a nonzero ``x[0]`` is a
+    step there). ``I^alpha x`` is the product-integration rule of :func:`product_weights`,
+    exact for the interpolant; its derivative, the Riemann-Liouville ``D^{1-alpha} x``, is
+    ``x[0]*t**(alpha-1)/Gamma(alpha) + sum_m A_m*slope_{j-1-m}`` with the same moments ``A_m``,
+    also exact. ``D^{1-alpha} x`` at ``t[0]`` is infinite where ``x[0] != 0`` and ``alpha < 1``;
+    it is returned as ``+-inf`` there. ``alpha = 1``: the trapezoidal integral and ``x``;
+    ``alpha = 0``: ``x`` and the one-sided slopes are the business of the caller (the rate
+    is not continuous), so ``alpha`` must be positive here.
+    """
+    a = check_order(alpha)
+    x = check_causal(x, h)
+    if a == 0:
+        raise ValueError("alpha must be in (0, 1] for causal_integral_and_rate; got 0")
+    if a == 1:
+        J = np.concatenate([[0.0], np.cumsum((x[1:] + x[:-1]) * h / 2)])
+        return J, x.copy()
+    A, B = product_weights(a, 0.0, float(h), x.size)
+    J = fftconvolve(x, hat_weights(A, B))[: x.size] - x[0] * (A - B)
+    slope = np.diff(x) / h
+    rate = np.empty(x.size)
+    rate[1:] = fftconvolve(slope, A[:-1])[: x.size - 1]
+    rate[0] = 0.0
+    if x[0] != 0:
+        with np.errstate(divide="ignore"):
+            rate += x[0] * np.power(h * np.arange(x.size), a - 1) / gamma_fn(a)
+    return J, rate
+
+
 def grunwald_weights(order: float, count: int) -> np.ndarray:
     """``w_k = (-1)**k * binom(order, k)`` by the recursion ``w_k = w_{k-1}*(1 - (order + 1)/k)``."""
-    q = _check_order(order)
+    q = check_order(order)
     k = np.arange(1, count)
     w = np.empty(count)
     w[0] = 1.0
@@ -132,8 +192,8 @@ def grunwald_letnikov(x, h: float, order: float) -> np.ndarray:
     ``D^q x(t_j) ~ h**-q * sum_k w_k x(t_{j-k})``, first order in ``h``; the full memory is
     applied at once by FFT convolution (``O(N log N)``).
     """
-    q = _check_order(order)
-    x = _check_causal(x, h)
+    q = check_order(order)
+    x = check_causal(x, h)
     if q == 0:
         return x.copy()
     w = grunwald_weights(q, x.size)
@@ -177,24 +237,5 @@ def hat_weights(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return c
 
 
-def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray:
-    """``(1 + s/omega_r)**-order`` applied causally to samples ``x(t0 + j*h)`` (at rest before ``t0``).
-
-    ``y_j = int_0^{t_j - t_0} g(t) x(t_j - t) dt`` with ``x`` linear between samples: with the
-    moments of :func:`product_weights` (``g`` times ``omega_r**order``), ``y_j = sum_k x_{j-k}*(A_k - B_k) + x_{j-k-1}*B_k``
-    (``k < j``), applied at once by FFT convolution. ``order = 0`` is the identity, ``order = 1``
-    the first-order low-pass filter ``1/(1 + s/omega_r)``.
-    """
-    q = _check_order(order)
-    x = _check_causal(x, h)
-    if not (np.isfinite(omega_r) and omega_r > 0):
-        raise ValueError(f"omega_r must be positive and finite (0 < omega_r < inf); got {omega_r!r}")
-    if q == 0:
-        return x.copy()
-    A, B = product_weights(q, float(omega_r), float(h), x.size)
-    # the sums stop at k < j: remove the k = j term of A - B (x_0 at lag j)
-    y = fftconvolve(x, hat_weights(A, B))[: x.size] - x[0] * (A - B)
-    return y * float(omega_r) ** q
-
-
-__all__ = ["product_weights", "hat_weights", "fractional_low_pass", "PeriodicSignal", "spectral_derivative", "grunwald_weights", "grunwald_letnikov", "check_samples"]
+__all__ = ["PeriodicSignal", "causal_integral_and_rate", "spectral_derivative", "grunwald_weights",
+           "grunwald_letnikov", "product_weights", "hat_weights", "check_samples", "check_order", "check_causal"]

@@ -1,0 +1,254 @@
+"""Route 3 of docs/conventions.md: the event-driven simulator of a known input and its steady-state FFT.
+
+The simulator starts from the input samples and the region definitions only; it never
+calls the closed forms or gamma. The mode logic is :func:`higsym.timedomain.events.advance`,
+the one shared with the streaming stepper; this module prepares, in ``O(N log N)``, what
+that logic needs on the grid: ``e``, ``de/dt``, the integrator rate
+``r = omega_h*D^{1-alpha}(e)`` and its antiderivative ``J``.
+
+Two ways to obtain ``D^{1-alpha}(e)`` (``method``):
+
+* ``"periodic"``: the samples are one period of a periodic input (lower terminal minus
+  infinity, as in the steady state of the closed forms): the trigonometric interpolant of
+  :class:`~higsym.timedomain.operators.PeriodicSignal`, every quantity by one inverse FFT.
+  Exact for band-limited input; between samples, cubic Hermite interpolants with the exact
+  derivatives (error ``O(h**4)`` in the event times).
+* ``"causal"``: the input is at rest before ``t[0]`` (a nonzero ``e[0]`` is a step there) and
+  linear between samples; ``J = omega_h*I^alpha e`` and ``r`` are exact for that interpolant
+  (product integration, :func:`~higsym.timedomain.operators.causal_integral_and_rate`), so
+  the simulation is that of the piecewise-linear input, second order in the step for a
+  smooth one.
+
+Cost: ``O(N log N)`` time and ``O(N)`` memory; events are located inside the interval where
+they occur (no pass over the rest of the record).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .events import (INTEGRATOR, LOWER_GAIN, UPPER_GAIN, Interval, advance, check_variant, initial_mode)
+from .operators import PeriodicSignal, causal_integral_and_rate, check_samples
+
+METHODS = ("periodic", "causal")
+#: relative tolerances: e counted as zero, the sector's faces, the rates counted as equal
+REL_TOL_E, REL_TOL_U, REL_TOL_R = 1e-12, 1e-11, 1e-12
+
+
+@dataclass
+class Simulation:
+    """Result of :func:`simulate`: arrays ``t``, ``e``, ``u``, ``mode`` (1, 2, 3) and the events.
+
+    ``events`` lists ``(time, new mode)``, the first entry at ``t[0]``. ``fallbacks`` counts
+    the intervals whose end was taken by the catch-up rule (more than
+    :data:`~higsym.timedomain.events.MAX_SUB_EVENTS` events in one interval).
+    """
+
+    t: np.ndarray
+    e: np.ndarray
+    u: np.ndarray
+    mode: np.ndarray
+    events: list = field(default_factory=list)
+    method: str = "periodic"
+    variant: str = "paper"
+    fallbacks: int = 0
+
+    def plot(self, ax=None):
+        """``e``, ``k_h``-free: the input and the output against time, integrator stretches shaded."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 3.2))
+        ax.plot(self.t, self.e, color="0.5", lw=1, label=r"$e$")
+        ax.plot(self.t, self.u, color="C0", lw=1.5, label=r"$u$")
+        integ = self.mode == INTEGRATOR
+        ax.fill_between(self.t, 0, 1, where=integ, transform=ax.get_xaxis_transform(), color="C0", alpha=0.08,
+                        label=r"integrator mode $\mathcal{F}_1$")
+        ax.set_xlabel(r"$t$ (s)")
+        ax.set_ylabel(r"$e$, $u$")
+        ax.legend(loc="upper right", fontsize=8)
+        return ax
+
+
+def check_element(model, where: str = "model"):
+    """The float parameters of a fractional-order HIGS, or a ``TypeError`` naming what is allowed."""
+    from ..model import FractionalHIGS
+
+    if not isinstance(model, FractionalHIGS):
+        raise TypeError(f"{where} must be a FractionalHIGS (or HIGS); got {type(model).__name__}. "
+                        "The generalized architectures are simulated by higsym.architectures.simulated_harmonics")
+    return model.float_params
+
+
+def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1):
+    """``(t, e, d0, d1, J, r0, r1)``: samples and the one-sided ``de/dt`` and ``r`` at each interval's ends."""
+    h = float(t[1] - t[0])
+    q = 1.0 - alpha
+    if method == "periodic":
+        sig = PeriodicSignal(t, e)
+        eg, ed = sig.grid(0.0), sig.grid(1.0)
+        r = omega_h * sig.grid(q)
+        J = omega_h * sig.grid_integral_of_derivative(q)
+        if periods > 1:
+            n = t.size
+            drift = omega_h * sig.mean * sig.period if q == 0 else 0.0
+            t = t[0] + h * np.arange(n * periods)
+            eg, ed, r = (np.tile(x, periods) for x in (eg, ed, r))
+            J = np.tile(J, periods) + np.repeat(np.arange(periods) * drift, n)
+        return t, eg, ed[:-1], ed[1:], J, r[:-1], r[1:]
+    slope = np.diff(e) / h
+    if alpha == 0:  # du/dt = omega_h*de/dt: J = omega_h*e, the rate one-sided on each interval
+        return t, e, slope, slope, omega_h * e, omega_h * slope, omega_h * slope
+    J, r = causal_integral_and_rate(e, h, alpha)
+    return t, e, slope, slope, omega_h * J, omega_h * r[:-1], omega_h * r[1:]
+
+
+def run(t, e, d0, d1, J, r0, r1, k_h: float, variant: str, u0: float):
+    """The event loop over the intervals; returns ``(u, mode, events, fallbacks)``."""
+    paper = check_variant(variant)
+    scale_e = max(float(np.max(np.abs(e))), 1e-300)
+    finite_r = np.abs(r0[np.isfinite(r0)])
+    scale_r = max(float(finite_r.max()) if finite_r.size else 0.0, k_h * float(np.max(np.abs(d0))), 1e-300)
+    tol_e, tol_u, tol_r = REL_TOL_E * scale_e, REL_TOL_U * k_h * scale_e, REL_TOL_R * scale_r
+    e0 = float(e[0])
+    lo, hi = sorted((0.0, k_h * e0))
+    if not (lo - tol_u <= u0 <= hi + tol_u):
+        raise ValueError(f"u0 must lie in the sector between 0 and k_h*e(t0) = {k_h * e0:.6g}; got u0={u0:.6g}")
+    u = min(max(u0, lo), hi)
+    mode = initial_mode(e0, float(d0[0]), u, float(r0[0]) if np.isfinite(r0[0]) else float(np.sign(e0)) * np.inf,
+                        k_h, paper, tol_e, tol_u, tol_r)
+    events = [(float(t[0]), mode)]
+    n = t.size
+    u_out = np.empty(n)
+    m_out = np.empty(n, dtype=np.int8)
+    u_out[0], m_out[0] = u, mode
+    h = float(t[1] - t[0])
+    tl, el, d0l, d1l, Jl, r0l, r1l = (np.asarray(x).tolist() for x in (t, e, d0, d1, J, r0, r1))
+    fallbacks = 0
+    for j in range(n - 1):
+        iv = Interval(h, el[j], el[j + 1], d0l[j], d1l[j], Jl[j], Jl[j + 1], r0l[j], r1l[j])
+        mode, u, fb = advance(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, tl[j], events)
+        u_out[j + 1] = u
+        m_out[j + 1] = mode
+        fallbacks += fb
+    return u_out, m_out, events, fallbacks
+
+
+def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: float = 0.0,
+             periods: int = 1) -> Simulation:
+    """Simulate the fractional-order HIGS ``model`` for the input ``e`` on the grid ``t``.
+
+    Parameters
+    ----------
+    model : FractionalHIGS
+    t : array_like
+        Uniform, strictly increasing time grid of at least 4 samples. With
+        ``method="periodic"`` it covers one period (the period is ``len(t)*dt``).
+    e : array_like or callable
+        Finite input samples on ``t``, or a callable ``e(t)``.
+    method : {"periodic", "causal"}
+        How ``D^{1-alpha}(e)`` is obtained (module docstring).
+    variant : {"paper", "projection"}
+        The regions as printed, or the projection-based integrator
+        (:mod:`higsym.timedomain.events`).
+    u0 : float
+        Output at ``t[0]``; must lie in the sector between 0 and ``k_h*e(t[0])``.
+    periods : int
+        With ``method="periodic"``: simulate this many periods.
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    TypeError
+        If ``model`` is not a :class:`~higsym.FractionalHIGS`.
+    ValueError
+        For non-finite samples, a non-uniform or non-increasing ``t``, mismatched lengths,
+        fewer than 4 samples, an unknown ``method`` or ``variant``, ``u0`` outside the sector.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from higsym import HIGS
+    >>> t = np.linspace(0, 2 * np.pi, 512, endpoint=False)
+    >>> sim = simulate(HIGS(), t, np.sin(t), periods=2)
+    >>> bool(np.all(sim.u * sim.e >= 0)), sorted(set(sim.mode.tolist()))
+    (True, [1, 2])
+    """
+    alpha, omega_h, k_h = check_element(model)
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}; got {method!r}")
+    check_variant(variant)
+    t = np.asarray(t, dtype=float)
+    if callable(e):
+        e = np.asarray(e(t), dtype=float)
+    t, e, h = check_samples(t, e)
+    if isinstance(periods, bool) or not (isinstance(periods, (int, np.integer)) and periods >= 1):
+        raise ValueError(f"periods must be a positive integer; got {periods!r}")
+    if method == "causal" and periods != 1:
+        raise ValueError(f"periods applies to method='periodic' only; got periods={periods} with method='causal'")
+    try:
+        u0 = float(u0)
+    except (TypeError, ValueError):
+        raise TypeError(f"u0 must be a real number; got {u0!r}") from None
+    if not np.isfinite(u0):
+        raise ValueError(f"u0 must be finite; got {u0}")
+    tg, eg, d0, d1, J, r0, r1 = grid_data(alpha, omega_h, t, e, method, periods)
+    u, mode, events, fallbacks = run(tg, eg, d0, d1, J, r0, r1, k_h, variant, u0)
+    return Simulation(t=tg, e=eg, u=u, mode=mode, events=events, method=method, variant=variant,
+                      fallbacks=fallbacks)
+
+
+@dataclass
+class SimulatedHarmonics:
+    """``N_n`` for ``n = 1..n_max`` (index ``n - 1``) from the simulator, and its checks."""
+
+    n: np.ndarray
+    N: np.ndarray
+    steady_state_change: float  # max |u(last period) - u(previous period)| / max |u|
+    simulation: Simulation
+
+
+def simulated_harmonics(model, omega: float, n_max: int, e_hat: float = 1.0, samples: int = 2**18,
+                        periods: int = 2, variant: str = "paper") -> SimulatedHarmonics:
+    """HOSIDF ``N_n = (b_n + 1j*a_n)/e_hat`` from the simulator's periodic steady state (route 3).
+
+    The input ``e_hat*sin(omega*t)`` is simulated from ``u = 0`` at ``t = 0`` for
+    ``periods`` periods with the periodic (lower terminal minus infinity) fractional
+    derivative; the steady state is checked by comparing the last two periods, and the FFT
+    of the last period gives ``a_n, b_n`` in the convention of docs/conventions.md.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> r = simulated_harmonics(HIGS(), 1.0, 3, samples=2**14)
+    >>> bool(abs(r.N[0] - HIGS().describing_function(1.0)) < 1e-6)
+    True
+    """
+    from .. import _params
+
+    check_element(model)
+    w = float(_params.check_positive("omega", omega))
+    eh = float(_params.check_positive("e_hat", e_hat))
+    if not (isinstance(n_max, (int, np.integer)) and not isinstance(n_max, bool) and 1 <= n_max < samples // 2):
+        raise ValueError(f"n_max must be an integer in [1, samples/2); got {n_max!r}")
+    if periods < 2:
+        raise ValueError(f"periods must be at least 2 (the steady-state check compares two); got {periods!r}")
+    T = 2 * np.pi / w
+    t = np.arange(samples) * (T / samples)
+    sim = simulate(model, t, eh * np.sin(w * t), method="periodic", variant=variant, periods=periods)
+    last = sim.u[-samples:]
+    prev = sim.u[-2 * samples:-samples]
+    change = float(np.max(np.abs(last - prev)) / max(np.max(np.abs(last)), 1e-300))
+    X = np.fft.rfft(last)
+    n = np.arange(1, n_max + 1)
+    N = 2j * X[n] / (samples * eh)
+    return SimulatedHarmonics(n=n, N=N, steady_state_change=change, simulation=sim)
+
+
+__all__ = ["METHODS", "Simulation", "SimulatedHarmonics", "check_element", "grid_data", "run", "simulate",
+           "simulated_harmonics", "INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN"]
