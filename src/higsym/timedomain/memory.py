@@ -1,0 +1,220 @@
+"""Streaming fractional memories: ``int_0^t k(t - s) x(s) ds`` and its derivative, one sample at a time.
+
+The kernel is ``k(tau) = tau**(nu - 1)*exp(-decay*tau)/Gamma(nu)`` (``0 < nu < 1``): with
+``decay = 0`` the value is the Riemann-Liouville integral ``I^nu x`` and the derivative
+``D^{1-nu} x``; with ``decay = omega_r`` (times ``omega_r**nu``) the value is the filter
+``(1 + s/omega_r)**-nu``. The signal is at rest before ``t_0`` and linear between samples;
+both memories below are exact for that interpolant up to the stated error.
+
+* :class:`FullMemory`: product integration over the whole history
+  (:func:`~higsym.timedomain.operators.product_weights`), ``O(j)`` work at step ``j``;
+* :class:`CompressedMemory`: the last :attr:`local` intervals by the same product rule, the
+  older history by a sum of exponentials ``k(tau) ~ sum_i w_i*exp(-mu_i*tau)`` on
+  ``[local*h, horizon]``, each exponential a recursively updated state, so a step costs
+  ``O(1)`` in the record length. The exponentials come from the trapezoidal rule applied to
+  ``tau**(nu-1)/Gamma(nu) = sin(pi*nu)/pi * int exp((1-nu)*x - exp(x)*tau) dx``; the nodes far
+  to the left (rates far below ``1/horizon``) are lumped into one zero-rate node. The
+  constructor measures the kernel's relative error on a dense logarithmic grid of
+  ``[local*h, horizon]`` and refines until it is below ``rel_tol`` (:attr:`kernel_error`).
+  The history term is then within ``rel_tol*int_0^t |k(t - s)*x(s)| ds`` of the full memory.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.special import gamma as gamma_fn
+
+from .operators import hat_weights, product_weights
+
+
+def _check(nu: float, decay: float, h: float, steps: int) -> tuple[float, float, float, int]:
+    nu, decay, h = float(nu), float(decay), float(h)
+    if not (0.0 < nu < 1.0):
+        raise ValueError(f"order must be in (0, 1) for a fractional memory; got {nu}")
+    if not (math.isfinite(decay) and decay >= 0):
+        raise ValueError(f"decay must be finite and >= 0; got {decay}")
+    if not (math.isfinite(h) and h > 0):
+        raise ValueError(f"h must be positive and finite; got {h}")
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 2:
+        raise ValueError(f"steps must be an integer >= 2; got {steps!r}")
+    return nu, decay, h, int(steps)
+
+
+class _Memory:
+    """What both memories share: the kernel, the local product-rule weights and the start term."""
+
+    def __init__(self, nu: float, decay: float, h: float, steps: int, local: int, scale: float):
+        self.nu, self.decay, self.h, self.steps = _check(nu, decay, h, steps)
+        self.scale = float(scale)
+        A, B = product_weights(self.nu, self.decay, self.h, local + 1)
+        self.A = A * self.scale
+        self.B = B * self.scale
+        self.j = -1
+        self.x0 = 0.0
+
+    def kernel(self, tau: float) -> float:
+        if tau <= 0:
+            return math.inf
+        return self.scale * math.exp((self.nu - 1) * math.log(tau) - self.decay * tau) / math.gamma(self.nu)
+
+
+class FullMemory(_Memory):
+    """Exact product integration over the whole history (``O(j)`` per step).
+
+    Examples
+    --------
+    >>> m = FullMemory(0.5, 0.0, 0.01, 101)
+    >>> v = [m.push(1.0) for _ in range(101)][-1]     # I^0.5 of a unit step at t = 1
+    >>> round(v[0], 12) == round(2 / math.sqrt(math.pi), 12)
+    True
+    """
+
+    def __init__(self, nu: float, decay: float, h: float, steps: int, scale: float = 1.0):
+        super().__init__(nu, decay, h, steps, 0, scale)
+        A, B = product_weights(self.nu, self.decay, self.h, self.steps)
+        self.A_all, self.c_all = A * self.scale, hat_weights(A, B) * self.scale
+        self.tail = (A - B) * self.scale
+        self.x = np.zeros(self.steps)
+        self.slope = np.zeros(self.steps)
+
+    def push(self, value: float) -> tuple[float, float]:
+        """Take ``x(t_j)`` for the next ``j``; return ``(value, derivative)`` of the memory at ``t_j``."""
+        j = self.j = self.j + 1
+        if j >= self.steps:
+            raise ValueError(f"the memory was sized for steps={self.steps} samples; give a larger steps")
+        self.x[j] = value
+        if j == 0:
+            self.x0 = value
+            return 0.0, (math.copysign(math.inf, value) if value else 0.0)
+        self.slope[j - 1] = (value - self.x[j - 1]) / self.h
+        y = float(np.dot(self.c_all[: j + 1], self.x[j::-1])) - self.x0 * self.tail[j]
+        d = float(np.dot(self.A_all[:j], self.slope[j - 1::-1])) + self.x0 * self.kernel(j * self.h)
+        return y, d
+
+
+def exponential_sum(nu: float, tau_min: float, tau_max: float, rel_tol: float = 1e-10,
+                    points: int = 4000) -> tuple[np.ndarray, np.ndarray, float]:
+    """Rates ``lam`` and weights ``w`` with ``|sum w*exp(-lam*tau) - tau**(nu-1)/Gamma(nu)|`` below
+    ``rel_tol`` times the kernel on ``[tau_min, tau_max]``; returns ``(lam, w, measured error)``.
+
+    Examples
+    --------
+    >>> lam, w, err = exponential_sum(0.4, 1e-4, 1e2)
+    >>> bool(err < 1e-10), lam.size < 200
+    (True, True)
+    """
+    nu = float(nu)
+    c = math.sin(math.pi * nu) / math.pi
+    taus = np.geomspace(tau_min, tau_max, points)
+    exact = np.exp((nu - 1) * np.log(taus)) / gamma_fn(nu)
+    step, margin = 0.6, 12.0
+    for _ in range(40):
+        x_hi = math.log(50.0 / tau_min)
+        x_lo = -math.log(tau_max) - margin
+        k = np.arange(math.floor(x_lo / step), math.ceil(x_hi / step) + 1)
+        x = k * step
+        lam = np.exp(x)
+        w = c * step * np.exp((1 - nu) * x)
+        # every node left of x[0] (rates far below 1/tau_max) acts as rate 0: one lumped node
+        lumped = c * step * math.exp((1 - nu) * (x[0] - step)) / -math.expm1(-(1 - nu) * step)
+        lam = np.concatenate([[0.0], lam])
+        w = np.concatenate([[lumped], w])
+        approx = np.exp(-np.multiply.outer(taus, lam)) @ w
+        err = float(np.max(np.abs(approx - exact) / exact))
+        if err <= rel_tol:
+            return lam, w, err
+        step *= 0.85
+        margin += 3.0
+    raise ArithmeticError(f"no exponential sum reached rel_tol={rel_tol} (last error {err:.3g})")  # pragma: no cover
+
+
+class CompressedMemory(_Memory):
+    """The last ``local`` intervals exact, the older history as a sum of exponentials (``O(1)`` per step).
+
+    Parameters
+    ----------
+    nu, decay, h : the kernel and the step (module docstring)
+    steps : int
+        The record's length in samples (the exponential sum is valid up to ``steps*h``).
+    rel_tol : float
+        The kernel's relative error bound on ``[local*h, steps*h]``.
+    local : int
+        Intervals taken by the exact product rule.
+
+    Examples
+    --------
+    >>> full, fast = FullMemory(0.3, 0.0, 1e-3, 3000), CompressedMemory(0.3, 0.0, 1e-3, 3000)
+    >>> x = np.sin(np.arange(3000) * 1e-2)
+    >>> d = max(abs(a[0] - b[0]) for a, b in zip(map(full.push, x), map(fast.push, x)))
+    >>> bool(d < 1e-9)
+    True
+    """
+
+    def __init__(self, nu: float, decay: float, h: float, steps: int, scale: float = 1.0,
+                 rel_tol: float = 1e-10, local: int = 16):
+        local = int(local)
+        if local < 1:
+            raise ValueError(f"local must be a positive integer; got {local}")
+        super().__init__(nu, decay, h, steps, local, scale)
+        self.local = local
+        lam, w, self.kernel_error = exponential_sum(self.nu, local * self.h, max(self.steps, local + 2) * self.h,
+                                                    rel_tol)
+        mu = lam + self.decay
+        z = mu * self.h
+        E = np.exp(-z)
+        small = z < 1e-4
+        zs = np.where(small, 1.0, z)
+        phi1 = np.where(small, 1 - z / 2 + z * z / 6, -np.expm1(-zs) / zs)
+        psi = np.where(small, 0.5 - z / 6 + z * z / 24, (zs + np.expm1(-zs)) / (zs * zs))
+        self.E = E
+        self.a, self.b = self.h * (phi1 - psi), self.h * psi  # H <- E*H + a*x_k + b*x_{k+1}
+        self.c = self.h * phi1  # K <- E*K + c*slope_k
+        self.w_far = w * np.exp(-mu * local * self.h) * self.scale
+        self.H = np.zeros(lam.size)
+        self.K = np.zeros(lam.size)
+        self.cw = hat_weights(self.A[:local].copy(), self.B[:local].copy())  # local value weights (lags < local)
+        self.ring = np.zeros(local + 1)  # x_j, x_{j-1}, ..., x_{j-local}
+        self.ring_slope = np.zeros(local)
+
+    def push(self, value: float) -> tuple[float, float]:
+        """Take ``x(t_j)`` for the next ``j``; return ``(value, derivative)`` of the memory at ``t_j``."""
+        j = self.j = self.j + 1
+        L = self.local
+        if j == 0:
+            self.x0 = value
+            self.ring[0] = value
+            return 0.0, (math.copysign(math.inf, value) if value else 0.0)
+        if j >= L + 1:  # the sample pair leaving the local window enters the exponentials
+            xa, xb = self.ring[L - 1], self.ring[L]  # x_{j-L}, x_{j-L-1} before the shift
+            self.H *= self.E
+            self.H += self.a * xb + self.b * xa
+            self.K *= self.E
+            self.K += self.c * ((xa - xb) / self.h)
+        slope = (value - self.ring[0]) / self.h
+        self.ring[1:] = self.ring[:-1]
+        self.ring[0] = value
+        self.ring_slope[1:] = self.ring_slope[:-1]
+        self.ring_slope[0] = slope
+        m = min(j, L)
+        # value: sum_{lags < m} (A - B)*x_{j-lag} + B*x_{j-lag-1}
+        y = float(np.dot(self.A[:m] - self.B[:m], self.ring[:m]) + np.dot(self.B[:m], self.ring[1:m + 1]))
+        d = float(np.dot(self.A[:m], self.ring_slope[:m]))
+        if j > L:
+            y += float(np.dot(self.w_far, self.H))
+            d += float(np.dot(self.w_far, self.K))
+        return y, d + self.x0 * self.kernel(j * self.h)
+
+
+MEMORIES = {"full": FullMemory, "compressed": CompressedMemory}
+
+
+def make_memory(kind: str, nu: float, decay: float, h: float, steps: int, scale: float = 1.0, **options):
+    """A :class:`FullMemory` (``kind="full"``) or :class:`CompressedMemory` (``"compressed"``)."""
+    if kind not in MEMORIES:
+        raise ValueError(f"memory must be one of {tuple(MEMORIES)}; got {kind!r}")
+    return MEMORIES[kind](nu, decay, h, steps, scale, **options)
+
+
+__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "exponential_sum", "make_memory"]
