@@ -22,12 +22,12 @@ the lower gain mode ``u_H = 0`` until the step's own rate takes over; alpha = 1:
 ``omega_h/omega_d`` of the integrator state; alpha = 0: ``H`` is the gain 1 and passes it).
 
 Time stepping (step ``h``, uniform): the linear part (lag, plant) is discretized exactly for
-an input held over each step; ``H`` is the projection form of the fractional-order HIGS
-(all regions of eq. ``eq.FrHIGSSS``: the integrator update ``u + omega_h*(J_n - J_{n-1})``,
-``J = I^alpha v``, projected onto the sector ``[0, k_h*v]``, whose faces are ``F_2`` and
-``F_3``); ``I^alpha`` and the complementary filter ``(1 + s/omega_r)**-(1 - alpha)`` are
-computed online with their full memory by product integration on the piecewise-linear
-interpolant (:func:`higsym.timedomain.operators.product_weights`), one dot product per step.
+an input held over each step; ``H`` is the element of :mod:`higsym.timedomain`, stepped by
+:class:`~higsym.timedomain.stepper.Stepper` in either variant (``variant="paper"``, the regions
+as printed, or ``"projection"``), with the PD's impulse taken in closed form (the stepper's
+``impulse``); its fractional memory and that of the complementary filter
+(:class:`~higsym.timedomain.filters.StreamingLowPass`) are full (product integration) or
+compressed (sum of exponentials), ``memory="full"`` or ``"compressed"``.
 """
 
 from __future__ import annotations
@@ -40,7 +40,6 @@ import numpy as np
 
 from . import _params
 from .architectures import cutoff_omega_h
-from .timedomain.operators import hat_weights, product_weights
 
 OMEGA_C = 200 * math.pi
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
@@ -84,6 +83,7 @@ class StepResponse:
     control: np.ndarray  # the plant input u
     h_output: np.ndarray = field(repr=False)  # u_H, the output of the fractional-order HIGS
     mode: np.ndarray = field(repr=False)  # 1 integrator, 2 upper gain (u_H = k_h*v), 3 lower gain (u_H = 0)
+    variant: str = "paper"
 
     @property
     def overshoot(self) -> float:
@@ -114,7 +114,7 @@ class StepResponse:
         return float(np.max(np.abs(self.control)))
 
     def metrics(self) -> dict:
-        return {"alpha": self.alpha, "overshoot_pct": self.overshoot, "rise_time_s": self.rise_time,
+        return {"alpha": self.alpha, "variant": self.variant, "overshoot_pct": self.overshoot, "rise_time_s": self.rise_time,
                 "settling_time_s": self.settling_time, "peak_control": self.peak_control}
 
 
@@ -137,58 +137,9 @@ def _zoh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray
     return E[:n, :n], E[:n, n:]
 
 
-class _Memory:
-    """Online product-integration convolution ``y_j = sum_m c_m x_{j-m} - x_0*(A_j - B_j)``."""
-
-    def __init__(self, order: float, decay: float, h: float, count: int, scale: float = 1.0):
-        A, B = product_weights(order, decay, h, count)
-        self.c = hat_weights(A, B) * scale
-        self.tail = (A - B) * scale
-        self.x = np.zeros(count)
-
-    def push(self, j: int, value: float) -> float:
-        self.x[j] = value
-        return float(np.dot(self.c[: j + 1], self.x[j::-1])) - self.x[0] * self.tail[j]
-
-
-class OnlineFractionalHIGS:
-    """The fractional-order HIGS stepped online (projection form, all regions of eq. ``eq.FrHIGSSS``).
-
-    At step ``j`` with input ``v_j``: ``J_j = (I^alpha v)(t_j)`` by product integration over the
-    whole history (plus ``extra_J``, the analytic part of an impulse), the integrator update
-    ``u + omega_h*(J_j - J_{j-1})`` and its projection onto the sector between 0 and ``k_h*v_j``:
-    the upper face is ``F_2`` (``u = k_h*e``), the lower face ``F_3`` (``u = 0``), the interior
-    ``F_1``. ``mode`` is 1, 2 or 3 accordingly. The input is at rest before ``t = 0``.
-    """
-
-    def __init__(self, alpha: float, omega_h: float, k_h: float, h: float, count: int):
-        self.alpha, self.omega_h, self.k_h, self.h = float(alpha), float(omega_h), float(k_h), float(h)
-        self.memory = _Memory(self.alpha, 0.0, h, count) if 0 < self.alpha < 1 else None
-        self.u = self.J = self.v = self.trapezoid = 0.0
-        self.mode = 1
-
-    def integral(self, j: int, v: float) -> float:
-        """``(I^alpha v)(t_j)`` of the piecewise-linear input (alpha = 1: trapezoid; 0: v itself)."""
-        if self.alpha == 0:
-            return v
-        if self.alpha == 1:
-            self.trapezoid = self.trapezoid + self.h * (v + self.v) / 2 if j else 0.0
-            return self.trapezoid
-        return self.memory.push(j, v)
-
-    def step(self, j: int, v: float, extra_J: float = 0.0, start: float | None = None) -> float:
-        """``u_H(t_j)``; ``start`` overrides the integrator update (an impulse's effect at a step)."""
-        J = self.integral(j, v) + extra_J
-        cand = start if start is not None else (self.u + self.omega_h * (J - self.J) if j else self.omega_h * J)
-        lo, hi = (0.0, self.k_h * v) if v >= 0 else (self.k_h * v, 0.0)
-        self.u = min(max(cand, lo), hi)
-        self.mode = 1 if v == 0 or lo < self.u < hi else (2 if self.u == self.k_h * v else 3)
-        self.J, self.v = J, v
-        return self.u
-
-
 def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
-                  params: PIDParameters = PIDParameters()) -> StepResponse:
+                  params: PIDParameters = PIDParameters(), variant: str = "paper",
+                  memory: str = "compressed") -> StepResponse:
     """Unit-step response of the loop of the module docstring for the generalized HIGS of order alpha.
 
     Parameters
@@ -196,13 +147,21 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
     alpha : real, ``0 <= alpha <= 1`` (0: linear PID; 1: HIGS-based)
     t_end : real, ``> 0``, seconds
     step : real, ``> 0``, the time step (the default is the converged one)
+    variant : {"paper", "projection"}
+        The element's regions (:mod:`higsym.timedomain.events`).
+    memory : {"compressed", "full"}
+        The fractional memories (:mod:`higsym.timedomain.memory`).
 
     Raises
     ------
     ValueError
-        For alpha outside [0, 1], ``t_end`` or ``step`` not positive and finite, or fewer than
-        10 steps.
+        For alpha outside [0, 1], ``t_end`` or ``step`` not positive and finite, fewer than
+        10 steps, an unknown ``variant`` or ``memory``.
     """
+    from .model import FractionalHIGS
+    from .timedomain.filters import StreamingLowPass
+    from .timedomain.stepper import Stepper
+
     a = _params.check_alpha(alpha)
     T = _params.check_positive_scalar("t_end", t_end)
     h = _params.check_positive_scalar("step", step)
@@ -222,30 +181,25 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
     t = np.arange(count) * h
     y, u, uh_out = np.empty(count), np.empty(count), np.empty(count)
     mode = np.empty(count, dtype=np.int8)
-    H = OnlineFractionalHIGS(a, w_h, k_h, h, count)
-    C_mem = _Memory(1 - a, w_r, h, count, w_r ** (1 - a)) if a < 1 else None
+    # the PD's impulse delta(t)/omega_d enters H in closed form (alpha = 0: H is the gain
+    # min(omega_h, k_h), which passes it on to the filter below)
+    H = Stepper(FractionalHIGS(a, w_h, k_h), h, count, variant=variant, memory=memory,
+                impulse=1 / p.omega_d if a > 0 else 0.0, scale=1.0)
+    C = StreamingLowPass(1 - a, w_r, h, count, memory=memory)
     q = c_prev = 0.0
     for j in range(count):
         u[j], y[j] = x[0], x[1]
         v = 1.0 - x[1] - x[2] / p.omega_d
-        # the PD's impulse delta(t)/omega_d in H (module docstring)
-        if 0 < a < 1:
-            extra = t[j] ** (a - 1) / (math.gamma(a) * p.omega_d) if j else 0.0
-            start = -math.inf if j == 1 else (0.0 if j == 0 else None)
-            uh = H.step(j, v, extra, start)
-        elif a == 1:
-            uh = H.step(j, v, 1 / p.omega_d, w_h / p.omega_d if j == 0 else None)  # J jumps at t = 0
-        else:
-            uh = H.step(j, v)
+        uh = H.step(v)
         mode[j], uh_out[j] = H.mode, uh
         # the complementary filter (1 + s/omega_r)**-(1 - alpha), then (1 + omega_r/s)
-        c = C_mem.push(j, uh) if C_mem is not None else uh
-        if a == 0:  # H = gain min(omega_h, k_h) passes the PD's impulse on to the filter
+        c = C.push(uh)
+        if a == 0:
             c += min(w_h, k_h) / p.omega_d * w_r * math.exp(-w_r * t[j])
         q = q + h * (c + c_prev) / 2 if j else 0.0
         c_prev = c
         x = Ad @ x + Bd @ np.array([1.0, c + w_r * q])
-    return StepResponse(alpha=a, step=h, t=t, y=y, control=u, h_output=uh_out, mode=mode)
+    return StepResponse(alpha=a, step=h, t=t, y=y, control=u, h_output=uh_out, mode=mode, variant=variant)
 
 
 def linear_reference(t: np.ndarray, params: PIDParameters = PIDParameters()) -> np.ndarray:
@@ -259,15 +213,16 @@ def linear_reference(t: np.ndarray, params: PIDParameters = PIDParameters()) -> 
     return np.asarray(ct.step_response(ct.feedback(L, 1), T=t).outputs).ravel()
 
 
-def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.05) -> dict:
+def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.05, variant: str = "paper",
+                      memory: str = "compressed") -> dict:
     """Relative change of overshoot and settling time when the step is halved."""
-    r1 = step_response(alpha, t_end, step)
-    r2 = step_response(alpha, t_end, step / 2)
+    r1 = step_response(alpha, t_end, step, variant=variant, memory=memory)
+    r2 = step_response(alpha, t_end, step / 2, variant=variant, memory=memory)
     rel = lambda x1, x2: abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else abs(x1 - x2)
-    return {"alpha": float(alpha), "step": step,
+    return {"alpha": float(alpha), "step": step, "variant": variant,
             "overshoot_change": rel(r1.overshoot, r2.overshoot),
             "settling_time_change": rel(r1.settling_time, r2.settling_time)}
 
 
-__all__ = ["OMEGA_C", "ALPHAS", "DEFAULT_STEP", "PIDParameters", "StepResponse", "OnlineFractionalHIGS", "step_response",
+__all__ = ["OMEGA_C", "ALPHAS", "DEFAULT_STEP", "PIDParameters", "StepResponse", "step_response",
            "linear_reference", "convergence_study"]

@@ -102,6 +102,26 @@ def initial_mode(e: float, edot: float, u: float, r: float, k_h: float, paper: b
     return INTEGRATOR
 
 
+def initial_output(alpha: float, omega_h: float, k_h: float, e0: float, u0, tol_u: float) -> float:
+    """The output at the first sample: ``u0`` (``None``: at rest, 0), checked against the sector.
+
+    For ``alpha = 0`` the integrator mode is algebraic (``x_h = omega_h*e``, eq. ``eq.FrHIGSSS``),
+    so the output there is ``omega_h*e(t0)`` projected onto the sector; ``u0`` may be omitted
+    or must equal it.
+    """
+    lo, hi = sorted((0.0, k_h * e0))
+    if alpha == 0:
+        own = min(max(omega_h * e0, lo), hi)
+        if u0 is not None and abs(float(u0) - own) > tol_u:
+            raise ValueError(f"u0 must be omitted or equal {own:.6g} for alpha = 0 (its integrator mode is the gain "
+                             f"omega_h*e, projected onto the sector); got u0={float(u0):.6g}")
+        return own
+    u0 = 0.0 if u0 is None else float(u0)
+    if not (lo - tol_u <= u0 <= hi + tol_u):
+        raise ValueError(f"u0 must lie in the sector between 0 and k_h*e(t0) = {k_h * e0:.6g}; got u0={u0:.6g}")
+    return min(max(u0, lo), hi)
+
+
 class Interval:
     """Cubic Hermite interpolants of ``e`` (with ``de/dt``) and ``J`` (with ``r``) on ``[0, h]``."""
 
@@ -136,6 +156,40 @@ class Interval:
 
     def R(self, tau):
         return self._slope(self.J0, self.J1, self.r0, self.r1, tau)
+
+
+class DrivenInterval(Interval):
+    """An :class:`Interval` whose drive has, besides its Hermite part, an exact term ``C*t**p``.
+
+    ``t`` is the time since the record's start (``start + tau``). The term is the memory of
+    an impulse ``c*delta(t - t0)`` in the input: ``omega_h*I^alpha`` of it is
+    ``C*t**(alpha - 1)`` with ``C = omega_h*c/Gamma(alpha)``, unbounded at ``t0``, so it is
+    evaluated in closed form rather than interpolated. ``J0, J1, r0, r1`` hold the totals at
+    the ends (the first interval's ``J0`` and ``r0``, infinite, are read at ``floor``).
+    """
+
+    __slots__ = ("C", "p", "start", "Js0", "Js1", "rs0", "rs1", "floor")
+
+    def __init__(self, h, e0, e1, d0, d1, J0, J1, r0, r1, C, p, start):
+        self.C, self.p, self.start = C, p, start
+        self.floor = 1e-9 * h if start == 0 else 0.0
+        if not math.isfinite(r0):  # the step's own rate at t0, as in Interval
+            r0 = (J1 - J0) / h
+        self.Js0, self.Js1, self.rs0, self.rs1 = J0, J1, r0, r1
+        super().__init__(h, e0, e1, d0, d1, J0 + self._term(0.0), J1 + self._term(h),
+                         r0 + self._rate(0.0), r1 + self._rate(h))
+
+    def _term(self, tau):
+        return self.C * (self.start + max(tau, self.floor)) ** self.p
+
+    def _rate(self, tau):
+        return self.C * self.p * (self.start + max(tau, self.floor)) ** (self.p - 1)
+
+    def J(self, tau):
+        return self._value(self.Js0, self.Js1, self.rs0, self.rs1, tau) + self._term(tau)
+
+    def R(self, tau):
+        return self._slope(self.Js0, self.Js1, self.rs0, self.rs1, tau) + self._rate(tau)
 
 
 def _root(f, a: float, b: float) -> float:
@@ -326,5 +380,6 @@ def region(e: float, edot: float, u: float, D: float, omega_h: float, k_h: float
     return INTEGRATOR
 
 
-__all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "advance",
-           "check_variant", "decide_at_zero", "initial_mode", "region", "upper_stay"]
+__all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "DrivenInterval",
+           "advance",
+           "check_variant", "decide_at_zero", "initial_mode", "initial_output", "region", "upper_stay"]

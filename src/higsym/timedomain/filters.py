@@ -4,6 +4,7 @@
   rest before ``t[0]``: the complementary filter of architecture a (``order = 1 - alpha``)
   and, at ``order = 1``, the first-order low-pass filter of architecture b. Exact for the
   piecewise-linear interpolant of the samples (product integration), so second order in the step.
+* :class:`StreamingLowPass`: the same filter one sample at a time, for loops.
 """
 
 from __future__ import annotations
@@ -34,4 +35,53 @@ def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray
     return y * float(omega_r) ** q
 
 
-__all__ = ["fractional_low_pass"]
+
+class StreamingLowPass:
+    """``(1 + s/omega_r)**-order`` applied one sample at a time (the signal at rest before ``t0``).
+
+    ``0 < order < 1``: a fractional memory (:mod:`higsym.timedomain.memory`, ``memory="full"``
+    or ``"compressed"``) with the kernel ``omega_r**order*t**(order-1)*exp(-omega_r*t)/Gamma(order)``;
+    ``order = 1``: the exact update of ``dy/dt = omega_r*(x - y)`` for an input linear between
+    samples; ``order = 0``: the identity. Agrees with :func:`fractional_low_pass` on the same samples.
+
+    Examples
+    --------
+    >>> x = np.sin(0.01 * np.arange(500))
+    >>> f = StreamingLowPass(0.32, 2.0, 0.01, 500, memory="full")
+    >>> y = [f.push(v) for v in x]
+    >>> bool(np.max(np.abs(np.array(y) - fractional_low_pass(x, 0.01, 0.32, 2.0))) < 1e-13)
+    True
+    """
+
+    def __init__(self, order: float, omega_r: float, h: float, steps: int, memory: str = "compressed",
+                 **memory_options):
+        from .memory import make_memory
+
+        self.order = check_order(order)
+        if not (np.isfinite(omega_r) and omega_r > 0):
+            raise ValueError(f"omega_r must be positive and finite (0 < omega_r < inf); got {omega_r!r}")
+        self.omega_r, self.h = float(omega_r), float(h)
+        self.memory = (make_memory(memory, self.order, self.omega_r, self.h, steps, self.omega_r**self.order,
+                                   **memory_options) if 0 < self.order < 1 else None)
+        z = self.omega_r * self.h
+        self._E = float(np.exp(-z))
+        phi1 = float(-np.expm1(-z) / z)
+        psi = float((z + np.expm1(-z)) / (z * z)) if z > 1e-4 else 0.5 - z / 6 + z * z / 24
+        self._a, self._b = z * (phi1 - psi), z * psi
+        self.y = self.x = 0.0
+        self.started = False
+
+    def push(self, x: float) -> float:
+        """Take the next input sample; return the output at that sample."""
+        x = float(x)
+        if self.order == 0:
+            return x
+        if self.memory is not None:
+            return self.memory.push(x)[0]
+        if self.started:
+            self.y = self._E * self.y + self._a * self.x + self._b * x
+        self.started, self.x = True, x
+        return self.y
+
+
+__all__ = ["fractional_low_pass", "StreamingLowPass"]

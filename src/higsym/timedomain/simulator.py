@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .events import (INTEGRATOR, LOWER_GAIN, UPPER_GAIN, Interval, advance, check_variant, initial_mode)
+from .events import (INTEGRATOR, LOWER_GAIN, UPPER_GAIN, Interval, advance, check_variant, initial_mode,
+                     initial_output)
 from .operators import PeriodicSignal, causal_integral_and_rate, check_samples
 
 METHODS = ("periodic", "causal")
@@ -105,7 +106,7 @@ def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method
     return t, e, slope, slope, omega_h * J, omega_h * r[:-1], omega_h * r[1:]
 
 
-def run(t, e, d0, d1, J, r0, r1, k_h: float, variant: str, u0: float):
+def run(t, e, d0, d1, J, r0, r1, alpha: float, omega_h: float, k_h: float, variant: str, u0):
     """The event loop over the intervals; returns ``(u, mode, events, fallbacks)``."""
     paper = check_variant(variant)
     scale_e = max(float(np.max(np.abs(e))), 1e-300)
@@ -113,10 +114,7 @@ def run(t, e, d0, d1, J, r0, r1, k_h: float, variant: str, u0: float):
     scale_r = max(float(finite_r.max()) if finite_r.size else 0.0, k_h * float(np.max(np.abs(d0))), 1e-300)
     tol_e, tol_u, tol_r = REL_TOL_E * scale_e, REL_TOL_U * k_h * scale_e, REL_TOL_R * scale_r
     e0 = float(e[0])
-    lo, hi = sorted((0.0, k_h * e0))
-    if not (lo - tol_u <= u0 <= hi + tol_u):
-        raise ValueError(f"u0 must lie in the sector between 0 and k_h*e(t0) = {k_h * e0:.6g}; got u0={u0:.6g}")
-    u = min(max(u0, lo), hi)
+    u = initial_output(alpha, omega_h, k_h, e0, u0, tol_u)
     mode = initial_mode(e0, float(d0[0]), u, float(r0[0]) if np.isfinite(r0[0]) else float(np.sign(e0)) * np.inf,
                         k_h, paper, tol_e, tol_u, tol_r)
     events = [(float(t[0]), mode)]
@@ -136,7 +134,7 @@ def run(t, e, d0, d1, J, r0, r1, k_h: float, variant: str, u0: float):
     return u_out, m_out, events, fallbacks
 
 
-def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: float = 0.0,
+def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: float | None = None,
              periods: int = 1) -> Simulation:
     """Simulate the fractional-order HIGS ``model`` for the input ``e`` on the grid ``t``.
 
@@ -153,8 +151,10 @@ def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: 
     variant : {"paper", "projection"}
         The regions as printed, or the projection-based integrator
         (:mod:`higsym.timedomain.events`).
-    u0 : float
-        Output at ``t[0]``; must lie in the sector between 0 and ``k_h*e(t[0])``.
+    u0 : float, optional
+        Output at ``t[0]``, in the sector between 0 and ``k_h*e(t[0])``; default 0 (at rest).
+        For ``alpha = 0`` the integrator mode is the gain ``omega_h*e``, so the output at
+        ``t[0]`` is ``omega_h*e(t[0])`` projected onto the sector (``u0`` omitted or equal).
     periods : int
         With ``method="periodic"``: simulate this many periods.
 
@@ -191,14 +191,15 @@ def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: 
         raise ValueError(f"periods must be a positive integer; got {periods!r}")
     if method == "causal" and periods != 1:
         raise ValueError(f"periods applies to method='periodic' only; got periods={periods} with method='causal'")
-    try:
-        u0 = float(u0)
-    except (TypeError, ValueError):
-        raise TypeError(f"u0 must be a real number; got {u0!r}") from None
-    if not np.isfinite(u0):
-        raise ValueError(f"u0 must be finite; got {u0}")
+    if u0 is not None:
+        try:
+            u0 = float(u0)
+        except (TypeError, ValueError):
+            raise TypeError(f"u0 must be a real number; got {u0!r}") from None
+        if not np.isfinite(u0):
+            raise ValueError(f"u0 must be finite; got {u0}")
     tg, eg, d0, d1, J, r0, r1 = grid_data(alpha, omega_h, t, e, method, periods)
-    u, mode, events, fallbacks = run(tg, eg, d0, d1, J, r0, r1, k_h, variant, u0)
+    u, mode, events, fallbacks = run(tg, eg, d0, d1, J, r0, r1, alpha, omega_h, k_h, variant, u0)
     return Simulation(t=tg, e=eg, u=u, mode=mode, events=events, method=method, variant=variant,
                       fallbacks=fallbacks)
 

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .events import INTEGRATOR, Interval, advance, check_variant, initial_mode
+from .events import INTEGRATOR, DrivenInterval, Interval, advance, check_variant, initial_mode, initial_output
 from .memory import make_memory
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U, check_element
 
@@ -35,10 +35,21 @@ class Stepper:
     variant : {"paper", "projection"}
     memory : {"compressed", "full"}
         The fractional memory (:mod:`higsym.timedomain.memory`); immaterial for ``alpha`` 0 or 1.
-    u0 : float
-        The output at the first sample (in the sector).
+    u0 : float, optional
+        The output at the first sample (in the sector; default 0, at rest; for ``alpha = 0``
+        ``omega_h*e`` projected, as in :func:`~higsym.timedomain.simulator.simulate`).
     scale : float, optional
         The input's expected magnitude, for the tolerances (default: the running maximum).
+    impulse : float
+        The weight ``c`` of an impulse ``c*delta(t - t0)`` in the input besides its samples
+        (the step of an ideal PD, for example), taken in closed form. At ``t0+`` it drives
+        the output onto the face in its direction. For ``0 < alpha < 1`` its memory term
+        ``omega_h*c*t**(alpha-1)/Gamma(alpha)`` then falls at an unbounded rate: the
+        ``"paper"`` variant stays on the upper face while ``D^{1-alpha}(e)*e < 0``, the
+        ``"projection"`` variant falls to the lower face at once; the term enters every
+        interval exactly (:class:`~higsym.timedomain.events.DrivenInterval`). For ``alpha = 1``
+        it is a jump ``omega_h*c`` of the integrator. ``alpha = 0`` is refused: that element
+        passes an impulse to its output, which a sampled output cannot carry.
 
     Examples
     --------
@@ -51,7 +62,7 @@ class Stepper:
     """
 
     def __init__(self, model, h: float, steps: int, variant: str = "paper", memory: str = "compressed",
-                 u0: float = 0.0, scale: float | None = None, **memory_options):
+                 u0: float | None = None, scale: float | None = None, impulse: float = 0.0, **memory_options):
         self.alpha, self.omega_h, self.k_h = check_element(model)
         self.paper = check_variant(variant)
         self.variant = variant
@@ -65,11 +76,17 @@ class Stepper:
                        if 0 < self.alpha < 1 else None)
         if self.memory is None and memory not in ("full", "compressed"):
             raise ValueError(f"memory must be one of ('full', 'compressed'); got {memory!r}")
-        self.u0 = float(u0)
+        self.impulse = float(impulse)
+        if not math.isfinite(self.impulse):
+            raise ValueError(f"impulse must be finite; got {impulse}")
+        if self.impulse and self.alpha == 0:
+            raise ValueError("impulse is not allowed for alpha = 0: that element passes an impulse to its output, "
+                             "which a sampled output cannot carry; take it analytically in the linear part")
+        self._C = self.omega_h * self.impulse / math.gamma(self.alpha) if self.impulse and self.alpha < 1 else 0.0
+        self.u0 = None if u0 is None else float(u0)
         self.scale_e = float(scale) if scale is not None else 0.0
         self.scale_r = 0.0
         self.j = -1
-        self.t = 0.0
         self.u = self.e = self.J = self.r = 0.0
         self.mode = INTEGRATOR
         self.events: list = []
@@ -87,6 +104,20 @@ class Stepper:
         y, d = self.memory.push(e)
         return w * y, w * d, self.r
 
+    def _first_state(self, iv: Interval, slope: float, tol_e: float, tol_u: float, tol_r: float) -> None:
+        """The state at ``t0+`` (an impulse's kick first), its mode decided with de/dt = the first slope."""
+        e0 = self.e
+        lo, hi = sorted((0.0, self.k_h * e0))
+        if self.impulse and self.alpha == 1:
+            self.u = min(max(self.u + self.omega_h * self.impulse, lo), hi)
+        elif self._C:
+            near, far = (hi, lo) if self.impulse * e0 > 0 else (lo, hi)
+            self.u = near
+            if initial_mode(e0, slope, near, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r) == INTEGRATOR:
+                self.u = far  # the memory term's unbounded fall carries the output across the sector at once
+        self.mode = initial_mode(e0, slope, self.u, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r)
+        self.events.append((0.0, self.mode))
+
     def step(self, e: float) -> float:
         """Take the next input sample ``e(t_j)``; return the output ``u(t_j)``."""
         e = float(e)
@@ -97,24 +128,23 @@ class Stepper:
         tol_e = REL_TOL_E * max(self.scale_e, 1e-300)
         tol_u = REL_TOL_U * self.k_h * max(self.scale_e, 1e-300)
         if self.j < 0:  # the first sample: the state starts here
-            lo, hi = sorted((0.0, self.k_h * e))
-            if not (lo - tol_u <= self.u0 <= hi + tol_u):
-                raise ValueError(f"u0 must lie in the sector between 0 and k_h*e(t0) = {self.k_h * e:.6g}; "
-                                 f"got u0={self.u0:.6g}")
-            self.u = min(max(self.u0, lo), hi)
+            self.u = initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0, tol_u)
         else:
             slope = (e - self.e) / self.h
             if math.isfinite(r):
                 self.scale_r = max(self.scale_r, abs(r), self.k_h * abs(slope))
             tol_r = REL_TOL_R * max(self.scale_r, 1e-300)
-            if self.j == 0:  # the mode at t0 needs de/dt there: the first interval's slope
-                self.mode = initial_mode(self.e, slope, self.u, r_prev, self.k_h, self.paper, tol_e, tol_u, tol_r)
-                self.events.append((0.0, self.mode))
-            iv = Interval(self.h, self.e, e, slope, slope, self.J, J, r_prev, r)
+            start = self.j * self.h
+            if self._C:
+                iv = DrivenInterval(self.h, self.e, e, slope, slope, self.J, J, r_prev, r, self._C, self.alpha - 1,
+                                    start)
+            else:
+                iv = Interval(self.h, self.e, e, slope, slope, self.J, J, r_prev, r)
+            if self.j == 0:
+                self._first_state(iv, slope, tol_e, tol_u, tol_r)
             self.mode, self.u, fb = advance(self.mode, self.u, iv, self.k_h, self.paper, tol_e, tol_u, tol_r,
-                                            self.t, self.events)
+                                            start, self.events)
             self.fallbacks += fb
-            self.t = (self.j + 1) * self.h
         self.j += 1
         self.e, self.J, self.r = e, J, r
         return self.u
