@@ -171,7 +171,7 @@ class SimulatedArchitecture:
 
 
 def simulated_harmonics(model, omega: float, n_max: int, samples_per_period: int = 4096,
-                        settle: float = 30.0) -> SimulatedArchitecture:
+                        settle: float = 30.0, variant: str = "paper") -> SimulatedArchitecture:
     """HOSIDF of architecture a or b from a time-domain simulation (route 3 for the architectures).
 
     The fractional-order HIGS (or HIGS) is simulated by :func:`higsym.timedomain.simulator.simulate` from
@@ -179,7 +179,8 @@ def simulated_harmonics(model, omega: float, n_max: int, samples_per_period: int
     :func:`higsym.timedomain.filters.fractional_low_pass` (``(1 + s/omega_r)**-(1-alpha)``, or the
     low-pass filter of architecture b applied to the input) for ``settle/omega_r`` seconds,
     so that the filter's start-up transient has decayed (as ``exp(-settle)``); the FFT of
-    the last period gives ``N_n``.
+    the last period gives ``N_n``. ``variant`` selects the element's regions
+    (:mod:`higsym.timedomain.events`).
     """
     from .timedomain.filters import fractional_low_pass
     from .timedomain.simulator import simulate
@@ -197,7 +198,7 @@ def simulated_harmonics(model, omega: float, n_max: int, samples_per_period: int
     T = 2 * np.pi / w
     t = np.arange(M) * (T / M)
     e = np.sin(w * t)
-    u_core = simulate(core, t, e, method="periodic", periods=2).u[-M:]
+    u_core = simulate(core, t, e, method="periodic", variant=variant, periods=2).u[-M:]
     periods = int(np.ceil(settle / (wr * T))) + 1
     h = T / M
     if weight is None:  # architecture a: the filter acts on the HIGS output

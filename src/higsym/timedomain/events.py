@@ -33,9 +33,10 @@ How each case is resolved (all within one interval, with a bounded number of sub
 * a zero crossing of ``e`` inside the interval is an event: the output is 0 there, and the
   ``e = 0`` conditions (the sign of ``r`` against ``[0, k_h*de/dt]``) pick the next mode;
 * grazing and sliding: after leaving a face, the integrator must move farther than
-  ``tol_u`` into the sector before the departure counts; otherwise the output slides along
-  the face for the rest of the interval, so a touch of the condition's zero never toggles
-  the mode (the Zeno-like chattering of a literal implementation);
+  ``tol_u`` (and, for an input linear between samples, than its interpolation error,
+  :func:`graze_tolerance`) into the sector before the departure counts; otherwise the output
+  slides along the face for the rest of the interval, so a touch of the condition's zero
+  never toggles the mode (the Zeno-like chattering of a literal implementation);
 * after :data:`MAX_SUB_EVENTS` events in one interval the rest of it is taken by the
   catch-up rule (the update projected onto the sector at the interval's end); the count of
   such intervals is reported (``fallbacks``);
@@ -123,16 +124,42 @@ def initial_output(alpha: float, omega_h: float, k_h: float, e0: float, u0, tol_
 
 
 class Interval:
-    """Cubic Hermite interpolants of ``e`` (with ``de/dt``) and ``J`` (with ``r``) on ``[0, h]``."""
+    """The input and the integrator's drive on one interval ``[0, h]``.
 
-    __slots__ = ("h", "e0", "e1", "d0", "d1", "J0", "J1", "r0", "r1")
+    ``e`` is the cubic Hermite interpolant of ``(e, de/dt)`` at the ends. The drive ``J`` is a
+    cubic Hermite interpolant of ``(J, r)`` plus ``terms``: each ``(C, p, offset)`` adds
+    ``C*(offset + tau)**p`` to ``J`` (and its derivative to ``r``) in closed form, for what a
+    cubic cannot follow: the ``tau**(1 + alpha)`` kink that a piecewise-linear input puts into
+    ``I^alpha e`` at a sample, the ``tau**alpha`` of a step at ``t0``, the ``t**(alpha - 1)`` of
+    an impulse. ``J0, J1, r0, r1`` are given without the terms; the attributes hold the totals.
+    A term singular at ``tau = 0`` is read at ``floor = 1e-9*h`` there.
+    """
 
-    def __init__(self, h, e0, e1, d0, d1, J0, J1, r0, r1):
+    __slots__ = ("h", "e0", "e1", "d0", "d1", "J0", "J1", "r0", "r1", "graze", "terms", "sJ0", "sJ1", "sr0",
+                 "sr1", "floor")
+
+    def __init__(self, h, e0, e1, d0, d1, J0, J1, r0, r1, graze=0.0, terms=()):
         self.h, self.e0, self.e1, self.d0, self.d1 = h, e0, e1, d0, d1
-        self.J0, self.J1 = J0, J1
-        if not math.isfinite(r0):  # D^{1-alpha} of a step at t0: take the secant on this interval
+        self.graze = graze  # departures from a face smaller than this are slides (see graze_tolerance)
+        if not math.isfinite(r0):  # a rate unbounded at t0 that no term carries: the secant
             r0 = (J1 - J0) / h
-        self.r0, self.r1 = r0, r1
+        self.sJ0, self.sJ1, self.sr0, self.sr1 = J0, J1, r0, r1
+        self.terms = terms
+        self.floor = 1e-9 * h
+        if terms:
+            J0, J1 = J0 + self._term(0.0), J1 + self._term(h)
+            r0, r1 = r0 + self._rate(0.0), r1 + self._rate(h)
+        self.J0, self.J1, self.r0, self.r1 = J0, J1, r0, r1
+
+    def _at(self, off, q, tau):
+        """``offset + tau``, kept off 0 where the power ``q`` is negative (a singular term)."""
+        return off + (tau if (off or q >= 0) else max(tau, self.floor))
+
+    def _term(self, tau):
+        return sum(C * self._at(off, p, tau) ** p for C, p, off in self.terms)
+
+    def _rate(self, tau):
+        return sum(C * p * self._at(off, p - 1, tau) ** (p - 1) for C, p, off in self.terms)
 
     def _value(self, p0, p1, m0, m1, tau):
         x = tau / self.h
@@ -152,44 +179,41 @@ class Interval:
         return self._slope(self.e0, self.e1, self.d0, self.d1, tau)
 
     def J(self, tau):
-        return self._value(self.J0, self.J1, self.r0, self.r1, tau)
+        v = self._value(self.sJ0, self.sJ1, self.sr0, self.sr1, tau)
+        return v + self._term(tau) if self.terms else v
 
     def R(self, tau):
-        return self._slope(self.J0, self.J1, self.r0, self.r1, tau)
+        v = self._slope(self.sJ0, self.sJ1, self.sr0, self.sr1, tau)
+        return v + self._rate(tau) if self.terms else v
 
 
-class DrivenInterval(Interval):
-    """An :class:`Interval` whose drive has, besides its Hermite part, an exact term ``C*t**p``.
+def causal_terms(alpha: float, omega_h: float, kink: float, step: float = 0.0) -> tuple:
+    """The closed-form terms of an interval of a piecewise-linear input (``0 < alpha < 1``).
 
-    ``t`` is the time since the record's start (``start + tau``). The term is the memory of
-    an impulse ``c*delta(t - t0)`` in the input: ``omega_h*I^alpha`` of it is
-    ``C*t**(alpha - 1)`` with ``C = omega_h*c/Gamma(alpha)``, unbounded at ``t0``, so it is
-    evaluated in closed form rather than interpolated. ``J0, J1, r0, r1`` hold the totals at
-    the ends (the first interval's ``J0`` and ``r0``, infinite, are read at ``floor``).
+    ``kink``: the change of slope at the interval's start (the slope itself on the first
+    interval, the input being at rest before it): ``omega_h*kink*tau**(1+alpha)/Gamma(2+alpha)``.
+    ``step``: ``e(t0)`` on the first interval: ``omega_h*step*tau**alpha/Gamma(1+alpha)``.
     """
+    terms = ((omega_h * kink / math.gamma(2 + alpha), 1 + alpha, 0.0),) if kink else ()
+    if step:
+        terms += ((omega_h * step / math.gamma(1 + alpha), alpha, 0.0),)
+    return terms
 
-    __slots__ = ("C", "p", "start", "Js0", "Js1", "rs0", "rs1", "floor")
 
-    def __init__(self, h, e0, e1, d0, d1, J0, J1, r0, r1, C, p, start):
-        self.C, self.p, self.start = C, p, start
-        self.floor = 1e-9 * h if start == 0 else 0.0
-        if not math.isfinite(r0):  # the step's own rate at t0, as in Interval
-            r0 = (J1 - J0) / h
-        self.Js0, self.Js1, self.rs0, self.rs1 = J0, J1, r0, r1
-        super().__init__(h, e0, e1, d0, d1, J0 + self._term(0.0), J1 + self._term(h),
-                         r0 + self._rate(0.0), r1 + self._rate(h))
+def terms_at_end(terms: tuple, h: float) -> tuple[float, float]:
+    """``(J, r)`` of ``terms`` at ``tau = h`` (what a memory's totals include of them)."""
+    return (sum(C * h**p for C, p, _ in terms), sum(C * p * h ** (p - 1) for C, p, _ in terms))
 
-    def _term(self, tau):
-        return self.C * (self.start + max(tau, self.floor)) ** self.p
 
-    def _rate(self, tau):
-        return self.C * self.p * (self.start + max(tau, self.floor)) ** (self.p - 1)
+def graze_tolerance(k_h: float, e_prev: float, e0: float, e1: float, J_prev: float, J0: float, J1: float) -> float:
+    """Departures from a face below this are slides, for an input linear between samples.
 
-    def J(self, tau):
-        return self._value(self.Js0, self.Js1, self.rs0, self.rs1, tau) + self._term(tau)
-
-    def R(self, tau):
-        return self._slope(self.Js0, self.Js1, self.rs0, self.rs1, tau) + self._rate(tau)
+    The kinks of a piecewise-linear input make the integrator leave a face it would slide
+    along for the smooth signal, by up to the interpolation error ``h**2*max|e''|/8``
+    (likewise for ``J``): a departure that small is not told apart from that error. Estimated
+    from the second differences at the interval's start, with a safety factor 2.
+    """
+    return (k_h * abs(e1 - 2 * e0 + e_prev) + abs(J1 - 2 * J0 + J_prev)) / 4
 
 
 def _root(f, a: float, b: float) -> float:
@@ -282,7 +306,7 @@ def _advance_with_events(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, t0, event
             contacts = []
             for face, f in ((UPPER_GAIN, f_up), (LOWER_GAIN, f_lo)):
                 if f(b) < -tol_u:
-                    tau = _first_negative(f, a, b, tol_u)
+                    tau = _first_negative(f, a, b, max(tol_u, iv.graze))
                     contacts.append((a if tau is None else tau, tau is None, face))
             if not contacts:
                 u, a = ua + iv.J(b) - Ja, b
@@ -380,6 +404,6 @@ def region(e: float, edot: float, u: float, D: float, omega_h: float, k_h: float
     return INTEGRATOR
 
 
-__all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "DrivenInterval",
-           "advance",
-           "check_variant", "decide_at_zero", "initial_mode", "initial_output", "region", "upper_stay"]
+__all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "advance",
+           "causal_terms", "terms_at_end",
+           "check_variant", "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "region", "upper_stay"]

@@ -25,6 +25,7 @@ they occur (no pass over the rest of the record).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,8 +84,15 @@ def check_element(model, where: str = "model"):
     return model.float_params
 
 
-def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1):
-    """``(t, e, d0, d1, J, r0, r1)``: samples and the one-sided ``de/dt`` and ``r`` at each interval's ends."""
+def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1) -> dict:
+    """What the interval kernel needs on the grid, as arrays over the samples or the intervals.
+
+    ``t, e, J`` on the samples; ``d0, d1, r0, r1`` (one-sided ``de/dt`` and ``r`` at each
+    interval's ends) and ``J0, J1`` (the drive at the ends without the closed-form terms) on
+    the intervals; for a causal ``0 < alpha < 1`` also ``kink`` (the coefficient of each
+    interval's ``tau**(1+alpha)`` term) and ``step`` (that of the first interval's
+    ``tau**alpha`` term), see :func:`~higsym.timedomain.events.causal_terms`.
+    """
     h = float(t[1] - t[0])
     q = 1.0 - alpha
     if method == "periodic":
@@ -98,35 +106,72 @@ def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method
             t = t[0] + h * np.arange(n * periods)
             eg, ed, r = (np.tile(x, periods) for x in (eg, ed, r))
             J = np.tile(J, periods) + np.repeat(np.arange(periods) * drift, n)
-        return t, eg, ed[:-1], ed[1:], J, r[:-1], r[1:]
+        return dict(t=t, e=eg, J=J, J0=J[:-1], J1=J[1:], d0=ed[:-1], d1=ed[1:], r0=r[:-1], r1=r[1:])
     slope = np.diff(e) / h
     if alpha == 0:  # du/dt = omega_h*de/dt: J = omega_h*e, the rate one-sided on each interval
-        return t, e, slope, slope, omega_h * e, omega_h * slope, omega_h * slope
-    J, r = causal_integral_and_rate(e, h, alpha)
-    return t, e, slope, slope, omega_h * J, omega_h * r[:-1], omega_h * r[1:]
+        J = omega_h * e
+        return dict(t=t, e=e, J=J, J0=J[:-1], J1=J[1:], d0=slope, d1=slope, r0=omega_h * slope, r1=omega_h * slope)
+    Jm, rm = causal_integral_and_rate(e, h, alpha)
+    J, r = omega_h * Jm, omega_h * rm
+    out = dict(t=t, e=e, J=J, J0=J[:-1], J1=J[1:].copy(), d0=slope, d1=slope, r0=r[:-1].copy(), r1=r[1:].copy())
+    if alpha < 1:
+        kink = omega_h * np.diff(slope, prepend=0.0) / math.gamma(2 + alpha)
+        out["J1"] -= kink * h ** (1 + alpha)
+        out["r1"] -= kink * (1 + alpha) * h**alpha
+        step = omega_h * float(e[0]) / math.gamma(1 + alpha)
+        out["J1"][0] -= step * h**alpha
+        out["r1"][0] -= step * alpha * h ** (alpha - 1)
+        if step:
+            out["r0"][0] = 0.0  # the step's unbounded rate at t0 is the term's
+        out.update(kink=kink, step=step, power=1 + alpha)
+    return out
 
 
-def run(t, e, d0, d1, J, r0, r1, alpha: float, omega_h: float, k_h: float, variant: str, u0):
-    """The event loop over the intervals; returns ``(u, mode, events, fallbacks)``."""
+def run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, linear: bool = False):
+    """The event loop over the intervals of :func:`grid_data`; returns ``(u, mode, events, fallbacks)``.
+
+    ``linear``: the input is linear between samples (``method="causal"``), so departures from
+    a face within its interpolation error are slides (:func:`~higsym.timedomain.events.graze_tolerance`).
+    """
     paper = check_variant(variant)
+    t, e, J = data["t"], data["e"], data["J"]
+    d0, r0 = data["d0"], data["r0"]
     scale_e = max(float(np.max(np.abs(e))), 1e-300)
     finite_r = np.abs(r0[np.isfinite(r0)])
     scale_r = max(float(finite_r.max()) if finite_r.size else 0.0, k_h * float(np.max(np.abs(d0))), 1e-300)
     tol_e, tol_u, tol_r = REL_TOL_E * scale_e, REL_TOL_U * k_h * scale_e, REL_TOL_R * scale_r
     e0 = float(e[0])
     u = initial_output(alpha, omega_h, k_h, e0, u0, tol_u)
-    mode = initial_mode(e0, float(d0[0]), u, float(r0[0]) if np.isfinite(r0[0]) else float(np.sign(e0)) * np.inf,
+    n = t.size
+    h = float(t[1] - t[0])
+    kink = data.get("kink")
+    power = data.get("power", 0.0)
+    first_terms = () if kink is None else ((float(kink[0]), power, 0.0), (data["step"], alpha, 0.0))
+    first_terms = tuple(term for term in first_terms if term[0])
+    iv0 = Interval(h, e0, float(e[1]), float(d0[0]), float(data["d1"][0]), float(data["J0"][0]),
+                   float(data["J1"][0]), float(r0[0]), float(data["r1"][0]), 0.0, first_terms)
+    mode = initial_mode(e0, iv0.d0, u, iv0.r0 if np.isfinite(r0[0]) or first_terms else np.sign(e0) * np.inf,
                         k_h, paper, tol_e, tol_u, tol_r)
     events = [(float(t[0]), mode)]
-    n = t.size
     u_out = np.empty(n)
     m_out = np.empty(n, dtype=np.int8)
     u_out[0], m_out[0] = u, mode
-    h = float(t[1] - t[0])
-    tl, el, d0l, d1l, Jl, r0l, r1l = (np.asarray(x).tolist() for x in (t, e, d0, d1, J, r0, r1))
+    lists = [np.asarray(data[k]).tolist() for k in ("t", "e", "d0", "d1", "J0", "J1", "r0", "r1")]
+    tl, el, d0l, d1l, J0l, J1l, r0l, r1l = lists
+    kl = kink.tolist() if kink is not None else None
+    if linear:
+        gz = np.zeros(n - 1)
+        gz[1:] = (k_h * np.abs(np.diff(e, 2)) + np.abs(np.diff(J, 2))) / 4  # = events.graze_tolerance
+        gzl = gz.tolist()
+    else:
+        gzl = [0.0] * (n - 1)
     fallbacks = 0
     for j in range(n - 1):
-        iv = Interval(h, el[j], el[j + 1], d0l[j], d1l[j], Jl[j], Jl[j + 1], r0l[j], r1l[j])
+        if j == 0:
+            iv = iv0
+        else:
+            terms = ((kl[j], power, 0.0),) if kl is not None and kl[j] else ()
+            iv = Interval(h, el[j], el[j + 1], d0l[j], d1l[j], J0l[j], J1l[j], r0l[j], r1l[j], gzl[j], terms)
         mode, u, fb = advance(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, tl[j], events)
         u_out[j + 1] = u
         m_out[j + 1] = mode
@@ -198,9 +243,9 @@ def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: 
             raise TypeError(f"u0 must be a real number; got {u0!r}") from None
         if not np.isfinite(u0):
             raise ValueError(f"u0 must be finite; got {u0}")
-    tg, eg, d0, d1, J, r0, r1 = grid_data(alpha, omega_h, t, e, method, periods)
-    u, mode, events, fallbacks = run(tg, eg, d0, d1, J, r0, r1, alpha, omega_h, k_h, variant, u0)
-    return Simulation(t=tg, e=eg, u=u, mode=mode, events=events, method=method, variant=variant,
+    data = grid_data(alpha, omega_h, t, e, method, periods)
+    u, mode, events, fallbacks = run(data, alpha, omega_h, k_h, variant, u0, linear=method == "causal")
+    return Simulation(t=data["t"], e=data["e"], u=u, mode=mode, events=events, method=method, variant=variant,
                       fallbacks=fallbacks)
 
 

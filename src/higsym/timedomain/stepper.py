@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 
-from .events import INTEGRATOR, DrivenInterval, Interval, advance, check_variant, initial_mode, initial_output
+from .events import (INTEGRATOR, Interval, advance, causal_terms, check_variant, graze_tolerance, initial_mode,
+                     initial_output, terms_at_end)
 from .memory import make_memory
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U, check_element
 
@@ -47,7 +48,7 @@ class Stepper:
         ``omega_h*c*t**(alpha-1)/Gamma(alpha)`` then falls at an unbounded rate: the
         ``"paper"`` variant stays on the upper face while ``D^{1-alpha}(e)*e < 0``, the
         ``"projection"`` variant falls to the lower face at once; the term enters every
-        interval exactly (:class:`~higsym.timedomain.events.DrivenInterval`). For ``alpha = 1``
+        interval exactly (a closed-form term of :class:`~higsym.timedomain.events.Interval`). For ``alpha = 1``
         it is a jump ``omega_h*c`` of the integrator. ``alpha = 0`` is refused: that element
         passes an impulse to its output, which a sampled output cannot carry.
 
@@ -88,6 +89,7 @@ class Stepper:
         self.scale_r = 0.0
         self.j = -1
         self.u = self.e = self.J = self.r = 0.0
+        self._e_prev = self._J_prev = self._slope = 0.0
         self.mode = INTEGRATOR
         self.events: list = []
         self.fallbacks = 0
@@ -135,17 +137,28 @@ class Stepper:
                 self.scale_r = max(self.scale_r, abs(r), self.k_h * abs(slope))
             tol_r = REL_TOL_R * max(self.scale_r, 1e-300)
             start = self.j * self.h
+            graze = (graze_tolerance(self.k_h, self._e_prev, self.e, e, self._J_prev, self.J, J)
+                     if self.j >= 1 else 0.0)
+            J0, J1, r0, r1, terms = self.J, J, r_prev, r, ()
+            if 0 < self.alpha < 1:  # the kink (and the step at t0) in closed form, as simulate does
+                terms = causal_terms(self.alpha, self.omega_h, slope - self._slope,
+                                     self.e if self.j == 0 else 0.0)
+                dJ, dr = terms_at_end(terms, self.h)
+                J1, r1 = J1 - dJ, r1 - dr
+                if self.j == 0 and self.e:
+                    r0 = 0.0
             if self._C:
-                iv = DrivenInterval(self.h, self.e, e, slope, slope, self.J, J, r_prev, r, self._C, self.alpha - 1,
-                                    start)
-            else:
-                iv = Interval(self.h, self.e, e, slope, slope, self.J, J, r_prev, r)
+                terms += ((self._C, self.alpha - 1, start),)
+            iv = Interval(self.h, self.e, e, slope, slope, J0, J1, r0, r1, graze, terms)
             if self.j == 0:
                 self._first_state(iv, slope, tol_e, tol_u, tol_r)
             self.mode, self.u, fb = advance(self.mode, self.u, iv, self.k_h, self.paper, tol_e, tol_u, tol_r,
                                             start, self.events)
             self.fallbacks += fb
+        if self.j >= 0:
+            self._slope = (e - self.e) / self.h
         self.j += 1
+        self._e_prev, self._J_prev = self.e, self.J
         self.e, self.J, self.r = e, J, r
         return self.u
 
