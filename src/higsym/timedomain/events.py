@@ -9,9 +9,11 @@ model. The modes of eq. ``eq.FrHIGSSS``:
 * ``UPPER_GAIN`` (``F_2``): ``u = k_h*e``; ``LOWER_GAIN`` (``F_3``): ``u = 0``.
 
 Between two samples the input is a cubic Hermite interpolant ``E`` of ``(e, de/dt)`` and the
-integrator's drive ``J`` (``dJ/dt = r``) a cubic Hermite interpolant of ``(J, r)``; ``de/dt``
-and ``r`` inside the interval are their derivatives, so that the condition that decides
-whether the output leaves a face is exactly the derivative of the distance to that face.
+integrator's drive ``J`` (``dJ/dt = r``) a cubic Hermite interpolant of ``(J, r)`` plus
+closed-form terms for what a cubic cannot follow (:class:`Interval`); ``de/dt`` and ``r``
+inside the interval are their derivatives, so that the condition that decides whether the
+output leaves a face is exactly the derivative of the distance to that face. The work per
+interval is bounded, so no input can make the engine hang.
 
 Two variants (``variant``), which differ only in when the output leaves the upper face:
 
@@ -21,11 +23,11 @@ Two variants (``variant``), which differ only in when the output leaves the uppe
   conditions on ``de/dt`` decide.
 * ``"projection"``: the projection-based integrator of the HIGS literature, ``du/dt`` the
   integrator rate projected onto the sector's tangent cone. It stays on ``u = k_h*e`` only
-  while ``omega_h*D*e > k_h*de/dt*e``; elsewhere it equals ``"paper"``. Where
-  ``D*e < 0 <= (omega_h*D - k_h*de/dt)*e``... is impossible, the two agree, so they differ only
-  when the output sits on the upper face while the integrator rate points into the sector
-  and opposes ``e`` (``D*e < 0``): the paper's model keeps ``u = k_h*e`` (the gain regime of
-  a sine), the projection lets the integrator take over.
+  while ``omega_h*D*e > k_h*de/dt*e``; elsewhere it equals ``"paper"``. The two differ only
+  while the output sits on the upper face with the integrator rate pointing into the sector
+  and against ``e`` (``D*e < 0``): the paper's model keeps ``u = k_h*e`` there (the gain
+  regime of a sine, a PD's impulse), the projection lets the integrator take over. For a
+  sine in the switching regime they give the same trajectory.
 
 How each case is resolved (all within one interval, with a bounded number of sub-events):
 
@@ -45,6 +47,7 @@ How each case is resolved (all within one interval, with a bounded number of sub
 
 from __future__ import annotations
 
+import functools
 import math
 
 from scipy.optimize import brentq
@@ -194,10 +197,16 @@ def causal_terms(alpha: float, omega_h: float, kink: float, step: float = 0.0) -
     interval, the input being at rest before it): ``omega_h*kink*tau**(1+alpha)/Gamma(2+alpha)``.
     ``step``: ``e(t0)`` on the first interval: ``omega_h*step*tau**alpha/Gamma(1+alpha)``.
     """
-    terms = ((omega_h * kink / math.gamma(2 + alpha), 1 + alpha, 0.0),) if kink else ()
+    g1, g2 = _gammas(alpha)
+    terms = ((omega_h * kink * g2, 1 + alpha, 0.0),) if kink else ()
     if step:
-        terms += ((omega_h * step / math.gamma(1 + alpha), alpha, 0.0),)
+        terms += ((omega_h * step * g1, alpha, 0.0),)
     return terms
+
+
+@functools.lru_cache(maxsize=64)
+def _gammas(alpha: float) -> tuple[float, float]:
+    return 1 / math.gamma(1 + alpha), 1 / math.gamma(2 + alpha)
 
 
 def terms_at_end(terms: tuple, h: float) -> tuple[float, float]:

@@ -58,7 +58,7 @@ class Simulation:
     fallbacks: int = 0
 
     def plot(self, ax=None):
-        """``e``, ``k_h``-free: the input and the output against time, integrator stretches shaded."""
+        """The input ``e`` and the output ``u`` against time, the integrator-mode stretches shaded."""
         import matplotlib.pyplot as plt
 
         if ax is None:
