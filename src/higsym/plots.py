@@ -228,21 +228,24 @@ def fig_third(omega: float = 100.0):
 
 
 def fig_vary_alpha(responses=None):
-    """Fig. ``fig.VaryAlpha``: step responses of the PID example for the paper's alphas."""
+    """Fig. ``fig.VaryAlpha``: step responses of the PID example for the paper's alphas, one panel per variant."""
     from .closedloop import ALPHAS as CL_ALPHAS
     from .closedloop import step_response
 
     plt = _plt()
-    responses = responses or [step_response(a) for a in CL_ALPHAS]
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    for r in responses:
-        ax.plot(r.t * 1e3, r.y, label=f"alpha = {r.alpha:g}")
-    ax.axhline(1.0, color="k", lw=0.6)
-    ax.axhspan(0.98, 1.02, color="0.9", lw=0)
-    ax.set_xlabel("t [ms]")
-    ax.set_ylabel("y")
-    ax.legend(fontsize=7, ncol=2)
-    ax.set_title("Step response with the generalized-HIGS integrator", fontsize=10)
+    responses = responses or [step_response(a, variant=v) for v in ("paper", "projection") for a in CL_ALPHAS]
+    variants = list(dict.fromkeys(r.variant for r in responses))
+    fig, axes = plt.subplots(1, len(variants), figsize=(6.4 * len(variants) ** 0.75, 3.8), sharey=True, squeeze=False)
+    for ax, variant in zip(axes[0], variants):
+        for r in (r for r in responses if r.variant == variant):
+            ax.plot(r.t * 1e3, r.y, label=rf"$\alpha = {r.alpha:g}$")
+        ax.axhline(1.0, color="k", lw=0.6)
+        ax.axhspan(0.98, 1.02, color="0.9", lw=0)
+        ax.set_xlabel(r"$t$ (ms)")
+        ax.set_title(f"{variant} variant", fontsize=10)
+    axes[0][0].set_ylabel(r"$y$")
+    axes[0][-1].legend(fontsize=7, ncol=2)
+    fig.suptitle("Step response with the generalized-HIGS integrator", fontsize=10)
     return fig
 
 

@@ -167,8 +167,8 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True) ->
     run("harmonic tables", harmonic_tables)
     run("architecture tables", architecture_tables)
     t0 = time.perf_counter()
-    responses = [step_response(a) for a in CL_ALPHAS]
-    progress(f"PID step responses for alpha in {CL_ALPHAS} ({time.perf_counter() - t0:.1f} s)")
+    responses = [step_response(a, variant=v) for v in ("paper", "projection") for a in CL_ALPHAS]
+    progress(f"PID step responses for alpha in {CL_ALPHAS}, both variants ({time.perf_counter() - t0:.1f} s)")
     run("PID metrics", pid_table)
     run("figures", figures)
     run("errata", errata_report)
