@@ -21,13 +21,10 @@ gives, through the fractional integral of the integrator mode, the term
 the lower gain mode ``u_H = 0`` until the step's own rate takes over; alpha = 1: a jump of
 ``omega_h/omega_d`` of the integrator state; alpha = 0: ``H`` is the gain 1 and passes it).
 
-Time stepping (step ``h``, uniform): the linear part (lag, plant) is discretized exactly for
-an input held over each step; ``H`` is the element of :mod:`higsym.timedomain`, stepped by
-:class:`~higsym.timedomain.stepper.Stepper` in either variant (``variant="paper"``, the regions
-as printed, or ``"projection"``), with the PD's impulse taken in closed form (the stepper's
-``impulse``); its fractional memory and that of the complementary filter
-(:class:`~higsym.timedomain.filters.StreamingLowPass`) are full (product integration) or
-compressed (sum of exponentials), ``memory="full"`` or ``"compressed"``.
+The loop is :func:`higsym.loop.pid_loop` (a :class:`higsym.loop.Loop`), simulated with the
+element of :mod:`higsym.timedomain` in either variant (``variant="paper"``, the regions as
+printed, or ``"projection"``) and full or compressed fractional memory; this module keeps the
+paper's parameters, the step-response metrics and the reference checks.
 """
 
 from __future__ import annotations
@@ -39,7 +36,6 @@ from typing import Any
 import numpy as np
 
 from . import _params
-from .architectures import cutoff_omega_h
 
 OMEGA_C = 200 * math.pi
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
@@ -81,7 +77,7 @@ class StepResponse:
     t: np.ndarray
     y: np.ndarray
     control: np.ndarray  # the plant input u
-    h_output: np.ndarray = field(repr=False)  # u_H, the output of the fractional-order HIGS
+    h_output: np.ndarray = field(repr=False)  # the generalized HIGS's output (after its complementary filter)
     mode: np.ndarray = field(repr=False)  # 1 integrator, 2 upper gain (u_H = k_h*v), 3 lower gain (u_H = 0)
     variant: str = "paper"
 
@@ -127,19 +123,9 @@ def _crossing(t, y, level):
     return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y[i - 1]) / (y[i] - y[i - 1]))
 
 
-def _zoh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    from scipy.linalg import expm
-
-    n, m = A.shape[0], B.shape[1]
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A, B
-    E = expm(M * h)
-    return E[:n, :n], E[:n, n:]
-
-
 def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
                   params: PIDParameters = PIDParameters(), variant: str = "paper",
-                  memory: str = "compressed") -> StepResponse:
+                  memory: str = "compressed", omega_f: Any = None) -> StepResponse:
     """Unit-step response of the loop of the module docstring for the generalized HIGS of order alpha.
 
     Parameters
@@ -151,16 +137,17 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
         The element's regions (:mod:`higsym.timedomain.events`).
     memory : {"compressed", "full"}
         The fractional memories (:mod:`higsym.timedomain.memory`).
+    omega_f : real, optional
+        The PD's pole: ``None`` is the ideal PD of eq. ``Cpid``; a number the proper PD
+        ``(1 + s/omega_d)/(1 + s/omega_f)``.
 
     Raises
     ------
     ValueError
         For alpha outside [0, 1], ``t_end`` or ``step`` not positive and finite, fewer than
-        10 steps, an unknown ``variant`` or ``memory``.
+        10 steps, an unknown ``variant`` or ``memory``, a step that does not resolve the loop.
     """
-    from .model import FractionalHIGS
-    from .timedomain.filters import StreamingLowPass
-    from .timedomain.stepper import Stepper
+    from .loop import pid_loop
 
     a = _params.check_alpha(alpha)
     T = _params.check_positive_scalar("t_end", t_end)
@@ -169,37 +156,9 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
     if count < 11:
         raise ValueError(f"step must be at most t_end/10 = {T / 10}; got {h}")
     p = params
-    k_h, w_r = p.k_h, p.omega_r
-    w_h = cutoff_omega_h(a, k_h, w_r)
-    # linear part, x = (u, y, dy/dt); inputs (r, I): du/dt = omega_t*(K_p*(v + omega_i*I) - u)
-    A = np.array([[-p.omega_t, -p.omega_t * p.K_p, -p.omega_t * p.K_p / p.omega_d],
-                  [0.0, 0.0, 1.0],
-                  [1.0, 0.0, 0.0]])
-    B = np.array([[p.omega_t * p.K_p, p.omega_t * p.K_p * p.omega_i], [0.0, 0.0], [0.0, 0.0]])
-    Ad, Bd = _zoh(A, B, h)
-    x = np.array([p.K_p * p.omega_t / p.omega_d, 0.0, 0.0])  # the PD impulse through the lag
-    t = np.arange(count) * h
-    y, u, uh_out = np.empty(count), np.empty(count), np.empty(count)
-    mode = np.empty(count, dtype=np.int8)
-    # the PD's impulse delta(t)/omega_d enters H in closed form (alpha = 0: H is the gain
-    # min(omega_h, k_h), which passes it on to the filter below)
-    H = Stepper(FractionalHIGS(a, w_h, k_h), h, count, variant=variant, memory=memory,
-                impulse=1 / p.omega_d if a > 0 else 0.0, scale=1.0)
-    C = StreamingLowPass(1 - a, w_r, h, count, memory=memory)
-    q = c_prev = 0.0
-    for j in range(count):
-        u[j], y[j] = x[0], x[1]
-        v = 1.0 - x[1] - x[2] / p.omega_d
-        uh = H.step(v)
-        mode[j], uh_out[j] = H.mode, uh
-        # the complementary filter (1 + s/omega_r)**-(1 - alpha), then (1 + omega_r/s)
-        c = C.push(uh)
-        if a == 0:
-            c += min(w_h, k_h) / p.omega_d * w_r * math.exp(-w_r * t[j])
-        q = q + h * (c + c_prev) / 2 if j else 0.0
-        c_prev = c
-        x = Ad @ x + Bd @ np.array([1.0, c + w_r * q])
-    return StepResponse(alpha=a, step=h, t=t, y=y, control=u, h_output=uh_out, mode=mode, variant=variant)
+    loop = pid_loop(a, omega_f=omega_f, omega_c=p.omega_c, k_h=p.k_h, omega_r=p.omega_r)
+    r = loop.simulate(np.arange(count) * h, r=1.0, variant=variant, memory=memory)
+    return StepResponse(alpha=a, step=h, t=r.t, y=r.y, control=r.u, h_output=r.w, mode=r.mode, variant=variant)
 
 
 def linear_reference(t: np.ndarray, params: PIDParameters = PIDParameters()) -> np.ndarray:

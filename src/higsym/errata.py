@@ -105,7 +105,10 @@ def _simulated_n1(a, wh, kh, w) -> complex:
 
 
 def _simulated_gamma(a, wh, kh, w) -> float:
-    """The switching angle read off the simulator: the first entry into F_2 after the rising crossing."""
+    """The switching angle read off the simulator: the entry into F_2 after the rising crossing.
+
+    In the gain regime the element is in F_2 at the crossing already (no event there): 0.
+    """
     n = 2**14
     T = 2 * np.pi / float(w)
     t = np.arange(n) * (T / n)
@@ -113,7 +116,9 @@ def _simulated_gamma(a, wh, kh, w) -> float:
     for ts, md in sim.events:
         if T <= ts < 1.5 * T and md == UPPER_GAIN:
             return float((ts - T) * float(w))
-    return float("nan")  # pragma: no cover - every regime of a sine reaches F_2 or none
+    if sim.mode[n] == UPPER_GAIN:  # at the rising crossing of the second period
+        return 0.0
+    return float("nan")  # pragma: no cover - every regime of a sine reaches F_2
 
 
 def _one_line(latex: str) -> str:

@@ -1,0 +1,650 @@
+"""A feedback loop with the user's own plant and controller around a (fractional, generalized) HIGS.
+
+:class:`Loop` ``(plant, element, pre=None, post=None, parallel=None)`` is the loop::
+
+    r --(+)-- e --> pre --v--> element --w--> post --(+)--u--(+)--> plant --y--+--> y
+         ^(-)               \\----------> parallel --/       ^ d               |
+         +------------------------------------(+)-- n <-----------------------+
+
+``e = r - (y + n)``, ``v = pre(e)``, ``u = post(w) + parallel(v)``, ``y = plant(u + d)``: ``r``
+the reference, ``d`` an input disturbance, ``n`` measurement noise. The paper's arrangement of
+eqs. ``divid`` and ``I`` (lead, HIGS, lag) is ``pre`` = the PD, ``post`` = the lag times
+``omega_i*(1 + omega_r/s)``, ``parallel`` = the lag (:func:`pid_loop`).
+
+Linear parts are python-control objects (``TransferFunction``, ``StateSpace``; continuous time,
+SISO) or numbers. The element is a :class:`~higsym.FractionalHIGS`,
+:class:`~higsym.GeneralizedHIGS`, :class:`~higsym.ParallelHIGS` (stepped by
+:mod:`higsym.timedomain`, either variant, full or compressed fractional memory) or a linear
+part (then the loop is linear, the check against python-control).
+
+Improper parts. ``pre`` may be improper by one degree (an ideal PD, ``k_d*s`` plus a proper
+rest), taken exactly: ``v`` contains ``k_d*de/dt`` with ``de/dt = dr/dt - dy/dt - dn/dt``, where
+``dy/dt`` is a state function (the plant must have relative degree 2 or more) and ``dr/dt``,
+``dn/dt`` are the slopes of the samples; a jump of ``r - n`` at ``t[0]`` (a step from rest) is the
+impulse ``k_d*(r[0] - n[0])*delta`` in ``v``, taken in closed form in the element (its
+``impulse``) and in the linear parts (a jump of their states). Anything else improper is
+refused with a message that asks for a pole.
+
+Time stepping (uniform step ``h``): the linear parts are one state-space system with the
+element's output ``w`` as an input, discretized exactly for ``r, d, n`` linear between samples
+and ``w`` held over each step (``hold="zoh"``, first order) or linearly extrapolated from the
+last two samples (``hold="linear"``, second order away from mode switches). The element must
+not see its own output without delay (no feedthrough from ``w`` to ``v``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _params
+
+HOLDS = ("zoh", "linear")
+
+
+# --- the linear parts ----------------------------------------------------------------------------
+
+def _control():
+    import control
+
+    return control
+
+
+def _as_ss(part, name: str, allow_improper: bool = False):
+    """``(A, B, C, D, k_d)`` of a SISO continuous-time part; ``k_d`` the coefficient of ``s`` if improper."""
+    ct = _control()
+    if part is None:
+        raise TypeError(f"{name} must be given")  # pragma: no cover - callers substitute defaults
+    if isinstance(part, (int, float, np.integer, np.floating)) and not isinstance(part, bool):
+        if not math.isfinite(float(part)):
+            raise ValueError(f"{name} must be finite; got {part}")
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[float(part)]]), 0.0
+    if not isinstance(part, (ct.TransferFunction, ct.StateSpace)):
+        raise TypeError(f"{name} must be a control.TransferFunction, control.StateSpace or a number; "
+                        f"got {type(part).__name__}")
+    if part.ninputs != 1 or part.noutputs != 1:
+        raise ValueError(f"{name} must be SISO; got {part.ninputs} inputs and {part.noutputs} outputs")
+    if part.dt not in (0, None):
+        raise ValueError(f"{name} must be a continuous-time system (dt = 0); got dt = {part.dt}")
+    k_d = 0.0
+    if isinstance(part, ct.TransferFunction):
+        num = np.atleast_1d(np.squeeze(np.asarray(part.num[0][0], dtype=float)))
+        den = np.atleast_1d(np.squeeze(np.asarray(part.den[0][0], dtype=float)))
+        num = np.trim_zeros(num, "f") if np.any(num) else np.zeros(1)
+        excess = num.size - den.size
+        if excess > 0:
+            if not allow_improper or excess > 1:
+                raise ValueError(f"{name} is improper (numerator degree exceeds the denominator's by {excess}); "
+                                 "give it a pole, e.g. multiply by 1/(1 + s/omega_f)"
+                                 + ("" if allow_improper else f" ({name} must be proper)"))
+            q, rem = np.polydiv(num, den)  # pre = q[0]*s + q[1] + rem/den
+            k_d = float(q[0])
+            part = ct.tf(np.polyadd(rem, q[1] * den) if rem.size else [q[1]], den)
+        part = ct.ss(part)
+    A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (part.A, part.B, part.C, part.D))
+    if A.size == 0:
+        A, B, C = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0))
+    return A, B, C, D, k_d
+
+
+def _evaluate(part, s: np.ndarray) -> np.ndarray:
+    """The frequency response of a part (a number, a TransferFunction or a StateSpace) at ``s``."""
+    if part is None:
+        return np.zeros_like(s)
+    if isinstance(part, (int, float, np.integer, np.floating)):
+        return np.full_like(s, float(part))
+    return np.asarray(part(s), dtype=complex).reshape(s.shape)
+
+
+# --- the element ---------------------------------------------------------------------------------
+
+def _element_kind(element) -> str:
+    from .architectures import GeneralizedHIGS, ParallelHIGS
+    from .model import FractionalHIGS
+
+    ct = _control()
+    if isinstance(element, FractionalHIGS):
+        return "fractional"
+    if isinstance(element, GeneralizedHIGS):
+        return "generalized"
+    if isinstance(element, ParallelHIGS):
+        return "parallel"
+    if isinstance(element, (ct.TransferFunction, ct.StateSpace)) or (
+            isinstance(element, (int, float, np.integer, np.floating)) and not isinstance(element, bool)):
+        return "linear"
+    raise TypeError(f"element must be a FractionalHIGS, GeneralizedHIGS, ParallelHIGS or a linear part "
+                    f"(control.TransferFunction/StateSpace or a number); got {type(element).__name__}")
+
+
+class _ElementRunner:
+    """The nonlinear element stepped sample by sample (linear elements live in the linear system).
+
+    ``impulse`` is the weight of an impulse in ``v`` at ``t0``; :attr:`passed` is the weight of
+    the impulse the element passes on to ``w`` (its linear part at ``alpha = 0``), which the
+    loop turns into a jump of the states behind the element.
+    """
+
+    def __init__(self, element, kind: str, h: float, steps: int, variant: str, memory: str, impulse: float):
+        from .timedomain.filters import StreamingLowPass
+        from .timedomain.stepper import Stepper
+
+        self.kind, self.h = kind, h
+        self.filter = None
+        self.analytic = None  # an analytic addition to w, a function of the sample index
+        self.passed = 0.0
+        if kind == "fractional":
+            core, weight = element, 1.0
+        elif kind == "generalized":
+            core, weight = element.fr, 1.0
+            self.filter = StreamingLowPass(1 - float(element.alpha), float(element.omega_r), h, steps, memory=memory)
+        else:
+            core, weight = element.higs, float(element.beta)
+            self.lp = StreamingLowPass(1.0, float(element.omega_r), h, steps)
+        alpha, omega_h, k_h = core.float_params
+        self.weight = weight
+        self.core = Stepper(core, h, steps, variant=variant, memory=memory,
+                            impulse=impulse if alpha > 0 else 0.0)
+        wr = float(element.omega_r) if kind != "fractional" else 0.0
+        core_passes = impulse * min(omega_h, k_h) if alpha == 0 else 0.0
+        if kind == "fractional":
+            self.passed = core_passes
+        elif kind == "generalized" and core_passes:  # (1 + s/omega_r)**-1 of the impulse
+            self.analytic = lambda j: core_passes * wr * math.exp(-wr * j * h)
+        elif kind == "parallel" and impulse:
+            c = (1 - weight) * impulse
+            self.analytic = lambda j: c * wr * math.exp(-wr * j * h)
+
+    @property
+    def mode(self) -> int:
+        return self.core.mode
+
+    def step(self, j: int, v: float) -> float:
+        w = self.weight * self.core.step(v)
+        if self.kind == "generalized":
+            w = self.filter.push(w)
+        elif self.kind == "parallel":
+            w += (1 - self.weight) * self.lp.push(v)
+        if self.analytic is not None:
+            w += self.analytic(j)
+        return w
+
+
+# --- the loop ------------------------------------------------------------------------------------
+
+@dataclass
+class LoopResponse:
+    """A simulated loop: signals on ``t``, the element's mode trace, and metrics (:meth:`metrics`)."""
+
+    t: np.ndarray
+    r: np.ndarray
+    y: np.ndarray
+    u: np.ndarray  # the plant input from the controller (without d)
+    e: np.ndarray
+    v: np.ndarray  # the element's input
+    w: np.ndarray  # the element's output
+    mode: np.ndarray = field(repr=False)
+    step: float = 0.0
+    convergence: dict | None = None
+
+    def overshoot(self, final: float | None = None) -> float:
+        """Percent above the final value (default: the reference's last value)."""
+        f = float(self.r[-1]) if final is None else final
+        return max(0.0, (float(np.max(self.y)) - f) / abs(f) * 100) if f else math.nan
+
+    def rise_time(self, final: float | None = None) -> float:
+        """From 10 % to 90 % of the final value, interpolated between samples."""
+        f = float(self.r[-1]) if final is None else final
+        return _crossing(self.t, self.y / f, 0.9) - _crossing(self.t, self.y / f, 0.1)
+
+    def settling_time(self, band: float = 0.02, final: float | None = None) -> float:
+        """Last time ``|y - final| > band*|final|``; ``inf`` if not settled by the end."""
+        f = float(self.r[-1]) if final is None else final
+        out = np.abs(self.y - f) > band * abs(f)
+        if out[-1]:
+            return math.inf
+        if not out.any():
+            return 0.0
+        i = int(np.flatnonzero(out)[-1])
+        y0, y1 = self.y[i] - f, self.y[i + 1] - f
+        level = band * abs(f) * (1 if y0 > 0 else -1)
+        return float(self.t[i] + (self.t[i + 1] - self.t[i]) * (y0 - level) / (y0 - y1))
+
+    def metrics(self, window: tuple[float, float] | None = None) -> dict:
+        """Overshoot [%], rise and settling time [s], peak and RMS control, RMS and max error in ``window``."""
+        sel = slice(None) if window is None else (self.t >= window[0]) & (self.t <= window[1])
+        err = self.e[sel]
+        return {"overshoot_pct": self.overshoot(), "rise_time_s": self.rise_time(),
+                "settling_time_s": self.settling_time(), "peak_control": float(np.max(np.abs(self.u))),
+                "rms_control": float(np.sqrt(np.mean(self.u**2))), "rms_error": float(np.sqrt(np.mean(err**2))),
+                "max_error": float(np.max(np.abs(err)))}
+
+    def plot(self, axes=None):
+        """Output and reference, control effort, and the element's mode against time."""
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            _, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True, gridspec_kw={"height_ratios": [3, 2, 1]})
+        a0, a1, a2 = axes
+        a0.plot(self.t, self.r, color="0.5", lw=1, label=r"$r$")
+        a0.plot(self.t, self.y, color="C0", label=r"$y$")
+        a0.set_ylabel(r"$y$, $r$")
+        a0.legend(fontsize=8)
+        a1.plot(self.t, self.u, color="C1")
+        a1.set_ylabel(r"$u$")
+        a2.step(self.t, self.mode, where="post", color="C2")
+        a2.set_yticks([1, 2, 3], [r"$\mathcal{F}_1$", r"$\mathcal{F}_2$", r"$\mathcal{F}_3$"])
+        a2.set_ylabel("mode")
+        a2.set_xlabel(r"$t$ (s)")
+        return axes
+
+
+def _crossing(t, y, level):
+    i = int(np.argmax(y >= level))
+    if y[i] < level:
+        return math.inf
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y[i - 1]) / (y[i] - y[i - 1]))
+
+
+def _discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Phi, Gamma, Lambda)``: ``x+ = Phi x + Gamma u_j + Lambda s_j`` for ``u = u_j + (t - t_j)*s_j``."""
+    from scipy.linalg import expm
+
+    n, m = A.shape[0], B.shape[1]
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n], M[:n, n:n + m], M[n:n + m, n + m:] = A * h, B * h, np.eye(m)
+    E = expm(M)
+    return E[:n, :n], E[:n, n:n + m], E[:n, n + m:] * h
+
+
+class Loop:
+    """The feedback loop of the module docstring.
+
+    Parameters
+    ----------
+    plant : control.TransferFunction or control.StateSpace or number
+    element : FractionalHIGS, GeneralizedHIGS, ParallelHIGS or a linear part
+    pre, post, parallel : linear parts, optional
+        Defaults: ``pre = 1``, ``post = 1``, ``parallel = 0``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> s = ct.tf("s")
+    >>> loop = Loop(plant=1 / (s * (s + 1)), element=HIGS(omega_h=1, k_h=2), pre=2.0)
+    >>> res = loop.step(t_end=20.0)
+    >>> bool(abs(res.y[-1] - 1) < 0.05)
+    True
+    """
+
+    # inputs of the linear system: r, d, n, dr/dt, dn/dt, w; algebraic outputs: e, v, u, y, w
+    IN = {"r": 0, "d": 1, "n": 2, "rdot": 3, "ndot": 4, "w": 5}
+    OUT = {"e": 0, "v": 1, "u": 2, "y": 3, "w": 4}
+
+    def __init__(self, plant, element, pre=None, post=None, parallel=None):
+        self.plant, self.element = plant, element
+        self.pre = 1.0 if pre is None else pre
+        self.post = 1.0 if post is None else post
+        self.parallel = 0.0 if parallel is None else parallel
+        self.kind = _element_kind(element)
+        self._build()
+
+    def __repr__(self) -> str:
+        return (f"Loop(plant={self.plant!r}, element={self.element!r}, pre={self.pre!r}, post={self.post!r}, "
+                f"parallel={self.parallel!r})")
+
+    def _build(self) -> None:
+        parts = {"pre": _as_ss(self.pre, "pre", allow_improper=True), "post": _as_ss(self.post, "post"),
+                 "parallel": _as_ss(self.parallel, "parallel"), "plant": _as_ss(self.plant, "plant")}
+        if self.kind == "linear":
+            parts["element"] = _as_ss(self.element, "element")
+        self.k_d = parts["pre"][4]
+        A4, B4, C4, D4, _ = parts["plant"]
+        if self.k_d and (D4[0, 0] != 0 or (A4.size and float((C4 @ B4)[0, 0]) != 0)):
+            raise ValueError("pre is improper (an ideal PD) and the plant's relative degree is below 2, so dy/dt "
+                             "depends on the plant input; give pre a pole, e.g. (1 + s/omega_d)/(1 + s/omega_f)")
+        names = list(parts)
+        sizes = [parts[k][0].shape[0] for k in names]
+        offs = np.concatenate([[0], np.cumsum(sizes)])
+        nx = int(offs[-1])
+        sl = {k: slice(int(offs[i]), int(offs[i + 1])) for i, k in enumerate(names)}
+        nz, ni = 5, 6
+        M = np.eye(nz)
+        Nx = np.zeros((nz, nx))
+        Ni = np.zeros((nz, ni))
+        Ax = np.zeros((nx, nx))
+        Bz = np.zeros((nx, nz))
+        Bi = np.zeros((nx, ni))
+        e, v, u, y, w = (self.OUT[k] for k in ("e", "v", "u", "y", "w"))
+        r, d, n, rdot, ndot, wi = (self.IN[k] for k in ("r", "d", "n", "rdot", "ndot", "w"))
+        # e + y = r - n
+        M[e, y] = 1.0
+        Ni[e, r], Ni[e, n] = 1.0, -1.0
+        # v = C1 x1 + D1 e + k_d (rdot - ndot - C4 A4 x4)
+        A1, B1, C1, D1, _ = parts["pre"]
+        M[v, e] = -D1[0, 0]
+        Nx[v, sl["pre"]] = C1
+        if self.k_d:
+            Nx[v, sl["plant"]] -= self.k_d * (C4 @ A4)[0]
+            Ni[v, rdot], Ni[v, ndot] = self.k_d, -self.k_d
+        Ax[sl["pre"], sl["pre"]], Bz[sl["pre"], e] = A1, B1[:, 0]
+        # u = C2 x2 + D2 w + C3 x3 + D3 v
+        A2, B2, C2, D2, _ = parts["post"]
+        A3, B3, C3, D3, _ = parts["parallel"]
+        M[u, w], M[u, v] = -D2[0, 0], -D3[0, 0]
+        Nx[u, sl["post"]], Nx[u, sl["parallel"]] = C2, C3
+        Ax[sl["post"], sl["post"]], Bz[sl["post"], w] = A2, B2[:, 0]
+        Ax[sl["parallel"], sl["parallel"]], Bz[sl["parallel"], v] = A3, B3[:, 0]
+        # y = C4 x4 + D4 (u + d)
+        M[y, u] = -D4[0, 0]
+        Nx[y, sl["plant"]] = C4
+        Ni[y, d] = D4[0, 0]
+        Ax[sl["plant"], sl["plant"]], Bz[sl["plant"], u] = A4, B4[:, 0]
+        Bi[sl["plant"], d] = B4[:, 0]
+        # w: the element's output, an input (nonlinear element) or the linear element's output
+        if self.kind == "linear":
+            A5, B5, C5, D5, _ = parts["element"]
+            M[w, v] = -D5[0, 0]
+            Nx[w, sl["element"]] = C5
+            Ax[sl["element"], sl["element"]], Bz[sl["element"], v] = A5, B5[:, 0]
+        else:
+            Ni[w, wi] = 1.0
+        if abs(np.linalg.det(M)) < 1e-12:
+            raise ValueError("the loop's linear parts form an ill-posed algebraic loop (1 + D_pre*D_parallel*D_plant "
+                             "= 0); give one of them a pole")
+        Minv = np.linalg.inv(M)
+        self.Cz, self.Dz = Minv @ Nx, Minv @ Ni
+        self.A = Ax + Bz @ self.Cz
+        self.B = Bi + Bz @ self.Dz
+        if self.kind != "linear" and abs(self.Dz[v, wi]) > 0:
+            raise ValueError("the element sees its own output without delay (pre, plant and post all have direct "
+                             "feedthrough); give one of them a pole")
+        self.nx = nx
+
+    # -- frequency domain -----------------------------------------------------------------------
+
+    def loop_gain_df(self, omega: Any):
+        """``L_DF(j*omega)``: the loop gain with the element replaced by its describing function.
+
+        Returned as a ``control.FrequencyResponseData``; ``1/(1 + L_DF)`` is :meth:`sensitivity_df`.
+        """
+        ct = _control()
+        w = np.asarray(_params.check_positive("omega", omega), dtype=float).ravel()
+        s = 1j * w
+        N1 = _evaluate(self.element, s) if self.kind == "linear" else np.asarray(
+            self.element.describing_function(w), dtype=complex)
+        L = _evaluate(self.plant, s) * (_evaluate(self.post, s) * N1 + _evaluate(self.parallel, s)) * _evaluate(
+            self.pre, s)
+        return ct.frd(L, w)
+
+    def sensitivity_df(self, omega: Any):
+        """The pseudo-sensitivity ``1/(1 + L_DF(j*omega))`` as a ``control.FrequencyResponseData``."""
+        ct = _control()
+        L = self.loop_gain_df(omega)
+        return ct.frd(1 / (1 + np.squeeze(L.fresp)), L.omega)
+
+    def linear_system_seen_by_element(self):
+        """``G`` with ``v = -G*w`` when ``r = d = n = 0``: the loop seen from the element, as ``control.StateSpace``."""
+        ct = _control()
+        vi, wi = self.OUT["v"], self.IN["w"]
+        return ct.ss(self.A, self.B[:, [wi]], -self.Cz[[vi], :], -self.Dz[[vi]][:, [wi]])
+
+    # -- time domain ----------------------------------------------------------------------------
+
+    def fastest_rate(self) -> float:
+        """The largest ``|lambda|`` of the linear system (with the element's output held): sets the step."""
+        return float(np.max(np.abs(np.linalg.eigvals(self.A)))) if self.nx else 0.0
+
+    def simulate(self, t, r=0.0, d=0.0, n=0.0, variant: str = "paper", memory: str = "compressed",
+                 hold: str = "zoh", x0=None) -> LoopResponse:
+        """Simulate the loop on the uniform grid ``t`` for the signals ``r``, ``d``, ``n``.
+
+        Signals are arrays on ``t`` or numbers (constants); they are at rest before ``t[0]``
+        and linear between samples. ``x0``: the initial state of the linear parts (default 0).
+
+        Raises
+        ------
+        ValueError
+            For a non-uniform ``t``, mismatched or non-finite signals, an unknown ``variant``,
+            ``memory`` or ``hold``, a step that does not resolve the fastest pole
+            (``h*max|lambda| > 0.5``), measurement noise through an improper ``pre``.
+        """
+        from .timedomain.events import check_variant
+        from .timedomain.operators import check_samples
+
+        check_variant(variant)
+        if hold not in HOLDS:
+            raise ValueError(f"hold must be one of {HOLDS}; got {hold!r}")
+        if memory not in ("full", "compressed"):
+            raise ValueError(f"memory must be one of ('full', 'compressed'); got {memory!r}")
+        t = np.asarray(t, dtype=float)
+        sig = {}
+        for name, x in (("r", r), ("d", d), ("n", n)):
+            arr = np.full(t.shape, float(x)) if np.ndim(x) == 0 else np.asarray(x, dtype=float)
+            t, sig[name], h = check_samples(t, arr, name)
+        lam = self.fastest_rate()
+        if lam * h > 0.5:
+            raise ValueError(f"the step {h:.3g} s does not resolve the fastest pole of the linear parts "
+                             f"(|lambda| = {lam:.4g} rad/s): use a step below {0.5 / lam:.3g} s")
+        if self.k_d and np.any(sig["n"] != 0):
+            raise ValueError("measurement noise n would be differentiated by the improper pre (an ideal PD); "
+                             "give pre a pole, e.g. (1 + s/omega_d)/(1 + s/omega_f)")
+        N = t.size
+        x = np.zeros(self.nx) if x0 is None else np.asarray(x0, dtype=float).copy()
+        if x.shape != (self.nx,):
+            raise ValueError(f"x0 must have {self.nx} entries (the linear parts' states); got shape {x.shape}")
+        IN = self.IN
+        inputs = np.zeros((N, 6))
+        inputs[:, IN["r"]], inputs[:, IN["d"]], inputs[:, IN["n"]] = sig["r"], sig["d"], sig["n"]
+        slopes = np.zeros((N, 6))
+        slopes[:-1, :3] = np.diff(inputs[:, :3], axis=0) / h
+        # dr/dt, dn/dt: the slope of the interval (the left slope at a sample, the first at t[0])
+        inputs[1:, IN["rdot"]], inputs[1:, IN["ndot"]] = slopes[:-1, IN["r"]], slopes[:-1, IN["n"]]
+        inputs[0, IN["rdot"]], inputs[0, IN["ndot"]] = slopes[0, IN["r"]], slopes[0, IN["n"]]
+        Phi, Gam, Lam = _discretize(self.A, self.B, h)
+        Cz, Dz = self.Cz, self.Dz
+        o = self.OUT
+        impulse = self.k_d * (sig["r"][0] - sig["n"][0])
+        # the impulse k_d*(r0 - n0)*delta in v: a jump of the linear states behind it
+        x = x + self.B[:, IN["rdot"]] * sig["r"][0] + self.B[:, IN["ndot"]] * sig["n"][0]
+        runner = None
+        if self.kind != "linear":
+            runner = _ElementRunner(self.element, self.kind, h, N, variant, memory, impulse)
+            x = x + self.B[:, IN["w"]] * runner.passed
+        out = np.zeros((N, 5))
+        mode = np.ones(N, dtype=np.int8)
+        w_prev = w_cur = 0.0
+        for j in range(N):
+            inp = inputs[j].copy()
+            inp[IN["w"]] = 0.0
+            z = Cz @ x + Dz @ inp
+            if runner is not None:
+                w_cur = runner.step(j, z[o["v"]])
+                mode[j] = runner.mode
+                inp[IN["w"]] = w_cur
+                z = z + Dz[:, IN["w"]] * w_cur
+            out[j] = z
+            if j + 1 < N:
+                s = slopes[j].copy()
+                if runner is not None and hold == "linear" and j > 0:
+                    s[IN["w"]] = (w_cur - w_prev) / h
+                x = Phi @ x + Gam @ inp + Lam @ s
+            w_prev = w_cur
+        return LoopResponse(t=t, r=sig["r"], y=out[:, o["y"]], u=out[:, o["u"]], e=out[:, o["e"]],
+                            v=out[:, o["v"]], w=out[:, o["w"]], mode=mode, step=h)
+
+    def default_step(self, t_end: float) -> float:
+        """``min(t_end/2000, 0.02/max|lambda|)``: the fastest pole resolved by 50 steps per time constant."""
+        lam = self.fastest_rate()
+        return min(t_end / 2000, 0.02 / lam if lam else math.inf)
+
+    def _checked(self, make_signals, t_end: float, step: float | None, tol: float, **options) -> LoopResponse:
+        T = _params.check_positive_scalar("t_end", t_end)
+        h = self.default_step(T) if step is None else _params.check_positive_scalar("step", step)
+        runs = []
+        for hh in (h, h / 2):
+            count = int(round(T / hh)) + 1
+            if count < 11:
+                raise ValueError(f"step must be at most t_end/10 = {T / 10}; got {hh}")
+            t = np.arange(count) * hh
+            runs.append(self.simulate(t, **make_signals(t), **options))
+        coarse, fine = runs
+        m1, m2 = coarse.metrics(), fine.metrics()
+        change = {k: (abs(m1[k] - m2[k]) / abs(m2[k]) if m2[k] not in (0, math.inf) and math.isfinite(m2[k])
+                      else (0.0 if m1[k] == m2[k] else math.inf)) for k in m1}
+        coarse.convergence = {"step": h, "halved_step": h / 2, "relative_change": change, "tolerance": tol,
+                              "converged": all(c <= tol for c in change.values())}
+        return coarse
+
+    def step(self, t_end: float, amplitude: float = 1.0, step: float | None = None, tol: float = 1e-3,
+             **options) -> LoopResponse:
+        """The response to ``r = amplitude`` from ``t = 0`` (a step from rest), with a step-halving check.
+
+        ``result.convergence`` holds the relative change of every metric when the step is
+        halved, and whether each is within ``tol``.
+        """
+        a = float(amplitude)
+        return self._checked(lambda t: {"r": np.full(t.shape, a)}, t_end, step, tol, **options)
+
+    def sine(self, omega: float, t_end: float, amplitude: float = 1.0, source: str = "r", step: float | None = None,
+             tol: float = 1e-3, **options) -> LoopResponse:
+        """The response to ``amplitude*sin(omega*t)`` in ``r`` or ``d`` (``source``), with a step-halving check."""
+        w = _params.check_positive_scalar("omega", omega)
+        if source not in ("r", "d"):
+            raise ValueError(f"source must be 'r' or 'd'; got {source!r}")
+        a = float(amplitude)
+        return self._checked(lambda t: {source: a * np.sin(w * t)}, t_end, step, tol, **options)
+
+
+# --- stability -----------------------------------------------------------------------------------
+
+@dataclass
+class CircleCriterion:
+    """The circle criterion for the sector ``[0, k]`` of the element's nonlinear core.
+
+    ``certified`` when the linear loop seen by the core, ``G``, is stable and
+    ``Re(1 + k*G(j*omega)) > 0`` for every ``omega``; ``margin`` is the minimum of that real
+    part (over the grid and ``omega`` to 0 and infinity), at ``worst_omega``.
+    """
+
+    certified: bool
+    stable_linear_part: bool
+    margin: float
+    worst_omega: float
+    k: float
+    omega: np.ndarray = field(repr=False)
+    G: np.ndarray = field(repr=False)
+
+    def plot(self, ax=None):
+        """Nyquist plot of ``G`` with the forbidden half-plane ``Re(s) <= -1/k`` shaded."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(5, 4.5))
+        ax.plot(self.G.real, self.G.imag, color="C0", label=r"$G(j\omega)$")
+        ax.plot(self.G.real, -self.G.imag, color="C0", ls=":", lw=0.8)
+        lim = max(np.max(np.abs(self.G.real)), np.max(np.abs(self.G.imag)), 2 / self.k) * 1.1
+        ax.axvspan(-lim, -1 / self.k, color="C3", alpha=0.15, label=rf"forbidden: Re $\leq -1/k$, $k = {self.k:g}$")
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.axhline(0, color="k", lw=0.5)
+        ax.axvline(0, color="k", lw=0.5)
+        ax.set_xlabel(r"Re $G(j\omega)$")
+        ax.set_ylabel(r"Im $G(j\omega)$")
+        verdict = "certified" if self.certified else "not certified"
+        ax.set_title(f"circle criterion: {verdict}, margin {self.margin:.3g}", fontsize=10)
+        ax.legend(fontsize=7)
+        return ax
+
+
+def circle_criterion(loop: Loop, omega=None) -> CircleCriterion:
+    """Check the circle criterion for the loop's nonlinear core and its sector ``[0, k_h]``.
+
+    The core is the fractional-order HIGS (inside architecture a, its complementary filter
+    ``(1 + s/omega_r)**-(1-alpha)`` counts as part of the linear loop; in architecture b the
+    core is ``beta*HIGS``, sector ``[0, beta*k_h]``, and the low-pass branch is linear). The
+    criterion is sufficient, not necessary: a loop with an integrator behind the element (as the
+    paper's PID loop) has a linear part that is not stable and is never certified.
+    """
+    ct = _control()
+    if loop.kind == "linear":
+        raise TypeError("the circle criterion needs a nonlinear element (FractionalHIGS, GeneralizedHIGS, "
+                        "ParallelHIGS); this loop is linear")
+    w = np.logspace(-4, 6, 3000) if omega is None else np.asarray(_params.check_positive("omega", omega), float)
+    G0 = loop.linear_system_seen_by_element()
+    el = loop.element
+    if loop.kind == "fractional":
+        k = float(el.float_params[2])
+        Gs = G0
+        extra = np.ones_like(w, dtype=complex)
+    elif loop.kind == "generalized":
+        from .architectures import complementary_filter
+
+        k = float(el.fr.float_params[2])
+        Gs = G0
+        extra = complementary_filter(float(el.alpha), float(el.omega_r), w)
+    else:
+        k = float(el.beta) * float(el.higs.float_params[2])
+        lp = ct.tf([1.0], [1 / float(el.omega_r), 1.0])
+        Gs = ct.feedback(G0, (1 - float(el.beta)) * lp)  # the low-pass branch closed around G0
+        extra = np.ones_like(w, dtype=complex)
+    poles = Gs.poles()
+    stable = bool(np.all(poles.real < 0)) if poles.size else True
+    G = np.asarray(Gs(1j * w), dtype=complex).ravel() * extra
+    re = 1 + k * G.real
+    i = int(np.argmin(re))
+    margin, worst = float(re[i]), float(w[i])
+    dc = float(np.real(Gs(0.0))) if stable else -math.inf
+    hf = float(np.real(np.asarray(Gs.D).ravel()[0])) if hasattr(Gs, "D") else 0.0
+    for value, at in ((1 + k * dc, 0.0), (1 + k * hf, math.inf)):
+        if value < margin:
+            margin, worst = value, at
+    return CircleCriterion(certified=stable and margin > 0, stable_linear_part=stable, margin=margin,
+                           worst_omega=worst, k=k, omega=w, G=G)
+
+
+def hosidf_frd(element, omega: Any, n: int = 1):
+    """The n-th HOSIDF ``N_n(omega)`` of an element as a ``control.FrequencyResponseData`` (n = 1: the DF).
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> import numpy as np
+    >>> frd = hosidf_frd(HIGS(), np.logspace(-1, 2, 5))
+    >>> frd.ninputs, frd.noutputs
+    (1, 1)
+    """
+    ct = _control()
+    w = np.asarray(_params.check_positive("omega", omega), dtype=float).ravel()
+    _element_kind(element)
+    if not hasattr(element, "hosidf"):
+        raise TypeError("hosidf_frd needs a FractionalHIGS, GeneralizedHIGS or ParallelHIGS")
+    return ct.frd(np.asarray(element.hosidf(n, w), dtype=complex), w)
+
+
+# --- the paper's loop ----------------------------------------------------------------------------
+
+def pid_loop(alpha: Any, omega_f: float | None = None, omega_c: float = 200 * math.pi, k_h: float = 1.0,
+             omega_r: float = 1.0) -> Loop:
+    """The PID example of Section IV as a :class:`Loop`: unit mass, eq. ``Cpid`` with ``I = H*(1 + omega_r/s)``.
+
+    ``omega_f=None`` is the ideal PD ``1 + s/omega_d`` of eq. ``Cpid`` (improper, taken exactly);
+    a number gives the proper PD ``(1 + s/omega_d)/(1 + s/omega_f)``.
+    """
+    from .architectures import GeneralizedHIGS
+
+    ct = _control()
+    s = ct.tf("s")
+    K_p, w_d, w_t, w_i = omega_c**2 / 1.8, omega_c / 1.8, 1.8 * omega_c, omega_c / 10
+    lag = K_p / (1 + s / w_t)
+    pd = 1 + s / w_d if omega_f is None else (1 + s / w_d) / (1 + s / _params.check_positive_scalar("omega_f", omega_f))
+    H = GeneralizedHIGS(alpha, k_h=k_h, omega_r=omega_r)
+    return Loop(plant=1 / s**2, element=H, pre=pd, post=lag * w_i * (1 + omega_r / s), parallel=lag)
+
+
+__all__ = ["Loop", "LoopResponse", "CircleCriterion", "circle_criterion", "hosidf_frd", "pid_loop", "HOLDS"]
