@@ -125,7 +125,7 @@ def _crossing(t, y, level):
 
 def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
                   params: PIDParameters = PIDParameters(), variant: str = "paper",
-                  memory: str = "compressed", omega_f: Any = None) -> StepResponse:
+                  memory: str = "compressed", omega_f: Any = None, hold: str = "zoh") -> StepResponse:
     """Unit-step response of the loop of the module docstring for the generalized HIGS of order alpha.
 
     Parameters
@@ -140,6 +140,11 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
     omega_f : real, optional
         The PD's pole: ``None`` is the ideal PD of eq. ``Cpid``; a number the proper PD
         ``(1 + s/omega_d)/(1 + s/omega_f)``.
+    hold : {"zoh", "linear"}
+        How the element's output is held over a step (:meth:`higsym.loop.Loop.simulate`).
+        ``"zoh"`` here: at :data:`DEFAULT_STEP` it is converged (step halving changes the
+        metrics by < 1e-3) for every alpha in both variants, which the extrapolated hold is not
+        for the paper variant at alpha = 0.7.
 
     Raises
     ------
@@ -157,7 +162,7 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
         raise ValueError(f"step must be at most t_end/10 = {T / 10}; got {h}")
     p = params
     loop = pid_loop(a, omega_f=omega_f, omega_c=p.omega_c, k_h=p.k_h, omega_r=p.omega_r)
-    r = loop.simulate(np.arange(count) * h, r=1.0, variant=variant, memory=memory)
+    r = loop.simulate(np.arange(count) * h, r=1.0, variant=variant, memory=memory, hold=hold)
     return StepResponse(alpha=a, step=h, t=r.t, y=r.y, control=r.u, h_output=r.w, mode=r.mode, variant=variant)
 
 

@@ -27,8 +27,8 @@ refused with a message that asks for a pole.
 
 Time stepping (uniform step ``h``): the linear parts are one state-space system with the
 element's output ``w`` as an input, discretized exactly for ``r, d, n`` linear between samples
-and ``w`` held over each step (``hold="zoh"``, first order) or linearly extrapolated from the
-last two samples (``hold="linear"``, second order away from mode switches). The element must
+and ``w`` linearly extrapolated from its last two samples (``hold="linear"``, the default,
+second order away from mode switches) or held over each step (``hold="zoh"``, first order). The element must
 not see its own output without delay (no feedthrough from ``w`` to ``v``).
 """
 
@@ -216,10 +216,11 @@ class LoopResponse:
         """Overshoot [%], rise and settling time [s], peak and RMS control, RMS and max error in ``window``."""
         sel = slice(None) if window is None else (self.t >= window[0]) & (self.t <= window[1])
         err = self.e[sel]
+        te = self.t[sel]
+        rms = lambda x, tt: float(np.sqrt(np.trapezoid(x**2, tt) / (tt[-1] - tt[0])))  # noqa: E731
         return {"overshoot_pct": self.overshoot(), "rise_time_s": self.rise_time(),
                 "settling_time_s": self.settling_time(), "peak_control": float(np.max(np.abs(self.u))),
-                "rms_control": float(np.sqrt(np.mean(self.u**2))), "rms_error": float(np.sqrt(np.mean(err**2))),
-                "max_error": float(np.max(np.abs(err)))}
+                "rms_control": rms(self.u, self.t), "rms_error": rms(err, te), "max_error": float(np.max(np.abs(err)))}
 
     def plot(self, axes=None):
         """Output and reference, control effort, and the element's mode against time."""
@@ -401,7 +402,7 @@ class Loop:
         return float(np.max(np.abs(np.linalg.eigvals(self.A)))) if self.nx else 0.0
 
     def simulate(self, t, r=0.0, d=0.0, n=0.0, variant: str = "paper", memory: str = "compressed",
-                 hold: str = "zoh", x0=None) -> LoopResponse:
+                 hold: str = "linear", x0=None) -> LoopResponse:
         """Simulate the loop on the uniform grid ``t`` for the signals ``r``, ``d``, ``n``.
 
         Signals are arrays on ``t`` or numbers (constants); they are at rest before ``t[0]``
@@ -599,9 +600,10 @@ def circle_criterion(loop: Loop, omega=None) -> CircleCriterion:
     re = 1 + k * G.real
     i = int(np.argmin(re))
     margin, worst = float(re[i]), float(w[i])
-    dc = float(np.real(Gs(0.0))) if stable else -math.inf
-    hf = float(np.real(np.asarray(Gs.D).ravel()[0])) if hasattr(Gs, "D") else 0.0
-    for value, at in ((1 + k * dc, 0.0), (1 + k * hf, math.inf)):
+    ends = [(1 + k * float(np.real(np.asarray(Gs.D).ravel()[0])), math.inf)]
+    if stable:  # G(0) is finite only then
+        ends.append((1 + k * float(np.real(Gs(0.0))), 0.0))
+    for value, at in ends:
         if value < margin:
             margin, worst = value, at
     return CircleCriterion(certified=stable and margin > 0, stable_linear_part=stable, margin=margin,

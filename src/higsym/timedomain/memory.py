@@ -91,7 +91,7 @@ class FullMemory(_Memory):
         self.slope[j - 1] = (value - self.x[j - 1]) / self.h
         y = float(np.dot(self.c_all[: j + 1], self.x[j::-1])) - self.x0 * self.tail[j]
         d = float(np.dot(self.A_all[:j], self.slope[j - 1::-1])) + self.x0 * self.kernel(j * self.h)
-        return y, d
+        return float(y), float(d)
 
 
 def exponential_sum(nu: float, tau_min: float, tau_max: float, rel_tol: float = 1e-10,
@@ -204,7 +204,7 @@ class CompressedMemory(_Memory):
         if j > L:
             y += float(np.dot(self.w_far, self.H))
             d += float(np.dot(self.w_far, self.K))
-        return y, d + self.x0 * self.kernel(j * self.h)
+        return float(y), float(d + self.x0 * self.kernel(j * self.h))
 
 
 MEMORIES = {"full": FullMemory, "compressed": CompressedMemory}
