@@ -188,5 +188,57 @@ def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.0
             "settling_time_change": rel(r1.settling_time, r2.settling_time)}
 
 
+def proper_pd_step(omega_f: float) -> float:
+    """The step for a proper PD with pole ``omega_f``: ``DEFAULT_STEP``, or ``0.25/omega_f`` if smaller."""
+    return min(DEFAULT_STEP, 0.25 / omega_f)
+
+
+def pd_pole_study(alpha: Any, factors=(10, 30, 100, 300, 1000), variant: str = "paper", t_end: float = 0.05,
+                  params: PIDParameters = PIDParameters()) -> dict:
+    """Overshoot with the proper PD ``(1 + s/omega_d)/(1 + s/omega_f)``, ``omega_f = factor*omega_t``.
+
+    Returns the overshoots, the ideal-PD overshoot, and from the last three (geometric) factors
+    the Aitken estimate of the limit as ``omega_f`` grows and the rate ``p`` of
+    ``|overshoot - limit| ~ omega_f**-p``; ``gap_to_ideal`` is ``limit - ideal``.
+    """
+    fs = [float(f) for f in factors]
+    if len(fs) < 3:
+        raise ValueError(f"factors must have at least 3 entries; got {len(fs)}")
+    os_ = [step_response(alpha, t_end, proper_pd_step(f * params.omega_t), params, variant=variant,
+                         omega_f=f * params.omega_t).overshoot for f in fs]
+    ideal = step_response(alpha, t_end, DEFAULT_STEP, params, variant=variant).overshoot
+    d1, d2 = os_[-2] - os_[-3], os_[-1] - os_[-2]
+    ratio = d1 / d2 if d2 else math.inf
+    limit = os_[-1] - d2 / (ratio - 1) if math.isfinite(ratio) and ratio != 1 else os_[-1]
+    rate = math.log(abs(ratio)) / math.log(fs[-1] / fs[-2]) if math.isfinite(ratio) and ratio else math.inf
+    return {"alpha": float(alpha), "variant": variant, "factors": fs, "overshoot": os_, "ideal": ideal,
+            "limit": limit, "rate": rate, "gap_to_ideal": limit - ideal}
+
+
+def metrics_table(alphas=ALPHAS, variants=("paper", "projection"), pd_poles=(None, 10.0, 100.0),
+                  params: PIDParameters = PIDParameters(), t_end: float = 0.05) -> list[dict]:
+    """The PID example's metrics for every alpha, variant and PD (``None``: ideal; a factor of ``omega_t``).
+
+    Each row is converged in the step: it holds the relative change of overshoot and settling
+    time when the step is halved (``*_change``).
+    """
+    rows = []
+    for a in alphas:
+        for variant in variants:
+            for f in pd_poles:
+                wf = None if f is None else float(f) * params.omega_t
+                h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
+                r1 = step_response(a, t_end, h, params, variant=variant, omega_f=wf)
+                r2 = step_response(a, t_end, h / 2, params, variant=variant, omega_f=wf)
+                rel = lambda x1, x2: abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else abs(x1 - x2)  # noqa: E731
+                rows.append({"alpha": float(a), "variant": variant, "pd": "ideal" if f is None else f"{f:g} omega_t",
+                             "step_s": h, "overshoot_pct": r1.overshoot, "rise_time_s": r1.rise_time,
+                             "settling_time_s": r1.settling_time, "peak_control": r1.peak_control,
+                             "overshoot_change": rel(r1.overshoot, r2.overshoot),
+                             "settling_time_change": rel(r1.settling_time, r2.settling_time)})
+    return rows
+
+
 __all__ = ["OMEGA_C", "ALPHAS", "DEFAULT_STEP", "PIDParameters", "StepResponse", "step_response",
+           "pd_pole_study", "metrics_table", "proper_pd_step",
            "linear_reference", "convergence_study"]

@@ -190,18 +190,22 @@ class LoopResponse:
     convergence: dict | None = None
 
     def overshoot(self, final: float | None = None) -> float:
-        """Percent above the final value (default: the reference's last value)."""
+        """Percent above the final value (default: the reference's last value; NaN if it is 0)."""
         f = float(self.r[-1]) if final is None else final
         return max(0.0, (float(np.max(self.y)) - f) / abs(f) * 100) if f else math.nan
 
     def rise_time(self, final: float | None = None) -> float:
         """From 10 % to 90 % of the final value, interpolated between samples."""
         f = float(self.r[-1]) if final is None else final
+        if not f:
+            return math.nan
         return _crossing(self.t, self.y / f, 0.9) - _crossing(self.t, self.y / f, 0.1)
 
     def settling_time(self, band: float = 0.02, final: float | None = None) -> float:
         """Last time ``|y - final| > band*|final|``; ``inf`` if not settled by the end."""
         f = float(self.r[-1]) if final is None else final
+        if not f:
+            return math.nan
         out = np.abs(self.y - f) > band * abs(f)
         if out[-1]:
             return math.inf
@@ -387,7 +391,7 @@ class Loop:
         """The pseudo-sensitivity ``1/(1 + L_DF(j*omega))`` as a ``control.FrequencyResponseData``."""
         ct = _control()
         L = self.loop_gain_df(omega)
-        return ct.frd(1 / (1 + np.squeeze(L.fresp)), L.omega)
+        return ct.frd(1 / (1 + np.squeeze(L.frdata)), L.omega)
 
     def linear_system_seen_by_element(self):
         """``G`` with ``v = -G*w`` when ``r = d = n = 0``: the loop seen from the element, as ``control.StateSpace``."""
@@ -484,37 +488,52 @@ class Loop:
         lam = self.fastest_rate()
         return min(t_end / 2000, 0.02 / lam if lam else math.inf)
 
-    def _checked(self, make_signals, t_end: float, step: float | None, tol: float, **options) -> LoopResponse:
+    def _checked(self, make_signals, t_end: float, step: float | None, tol: float, refinements: int = 4,
+                 **options) -> LoopResponse:
+        """Simulate at ``h`` and ``h/2``; halve again (up to ``refinements`` times) until every metric
+        changes by less than ``tol``; return the finer run with the record in ``convergence``."""
         T = _params.check_positive_scalar("t_end", t_end)
         h = self.default_step(T) if step is None else _params.check_positive_scalar("step", step)
-        runs = []
-        for hh in (h, h / 2):
+
+        def run(hh):
             count = int(round(T / hh)) + 1
             if count < 11:
                 raise ValueError(f"step must be at most t_end/10 = {T / 10}; got {hh}")
             t = np.arange(count) * hh
-            runs.append(self.simulate(t, **make_signals(t), **options))
-        coarse, fine = runs
-        m1, m2 = coarse.metrics(), fine.metrics()
-        change = {k: (abs(m1[k] - m2[k]) / abs(m2[k]) if m2[k] not in (0, math.inf) and math.isfinite(m2[k])
-                      else (0.0 if m1[k] == m2[k] else math.inf)) for k in m1}
-        coarse.convergence = {"step": h, "halved_step": h / 2, "relative_change": change, "tolerance": tol,
-                              "converged": all(c <= tol for c in change.values())}
-        return coarse
+            return self.simulate(t, **make_signals(t), **options)
+
+        def rel(a, b):
+            if math.isnan(a) and math.isnan(b) or a == b:
+                return 0.0
+            return abs(a - b) / abs(b) if b and math.isfinite(b) else math.inf
+
+        coarse = run(h)
+        for k in range(refinements + 1):
+            fine = run(h / 2)
+            m1, m2 = coarse.metrics(), fine.metrics()
+            change = {key: rel(m1[key], m2[key]) for key in m1}
+            converged = all(c <= tol for c in change.values())
+            if converged or k == refinements:
+                break
+            coarse, h = fine, h / 2
+        fine.convergence = {"step": h / 2, "compared_with_step": h, "relative_change": change, "tolerance": tol,
+                            "converged": converged}
+        return fine
 
     def step(self, t_end: float, amplitude: float = 1.0, step: float | None = None, tol: float = 1e-3,
              **options) -> LoopResponse:
-        """The response to ``r = amplitude`` from ``t = 0`` (a step from rest), with a step-halving check.
+        """The response to ``r = amplitude`` from ``t = 0`` (a step from rest), the step chosen by halving.
 
-        ``result.convergence`` holds the relative change of every metric when the step is
-        halved, and whether each is within ``tol``.
+        Starting from :meth:`default_step` (or ``step``), the step is halved until halving it
+        changes every metric by less than ``tol`` (at most four times); ``result.convergence``
+        holds the steps compared, the relative changes and whether they are within ``tol``.
         """
         a = float(amplitude)
         return self._checked(lambda t: {"r": np.full(t.shape, a)}, t_end, step, tol, **options)
 
     def sine(self, omega: float, t_end: float, amplitude: float = 1.0, source: str = "r", step: float | None = None,
              tol: float = 1e-3, **options) -> LoopResponse:
-        """The response to ``amplitude*sin(omega*t)`` in ``r`` or ``d`` (``source``), with a step-halving check."""
+        """The response to ``amplitude*sin(omega*t)`` in ``r`` or ``d`` (``source``), the step chosen as in :meth:`step`."""
         w = _params.check_positive_scalar("omega", omega)
         if source not in ("r", "d"):
             raise ValueError(f"source must be 'r' or 'd'; got {source!r}")

@@ -1,0 +1,153 @@
+"""Loops with the user's own parts: python-control agreement, the PID example, stability, FRD."""
+
+import math
+
+import control as ct
+import numpy as np
+import pytest
+
+from higsym import HIGS, FractionalHIGS, GeneralizedHIGS, ParallelHIGS
+from higsym.closedloop import PIDParameters, pd_pole_study, step_response
+from higsym.loop import Loop, circle_criterion, hosidf_frd, pid_loop
+
+s = ct.tf("s")
+PLANTS = {
+    "mass": (1 / s**2, 10 * (1 + s / 2) / (1 + s / 20), 1 / (1 + s / 50)),
+    "mass-spring-damper": (1 / (s**2 + 0.2 * s + 4), 3 * (1 + s) / (1 + s / 30), 1.0),
+    "delay (Pade)": (ct.tf(*ct.pade(0.1, 3)) / (s + 1), 2.0, 1 / (1 + s / 5)),
+}
+
+
+@pytest.mark.parametrize("name", list(PLANTS))
+def test_alpha_0_element_matches_python_control(name):
+    """alpha = 0 with omega_h <= k_h is the gain omega_h: the loop is linear."""
+    P, pre, post = PLANTS[name]
+    loop = Loop(P, FractionalHIGS(0, 1.0, 2.0), pre=pre, post=post)
+    res = loop.step(t_end=20.0)
+    ref = ct.step_response(ct.feedback(P * post * pre, 1), T=res.t).outputs.ravel()
+    assert np.max(np.abs(res.y - ref)) <= 1e-4 * abs(ref[-1])
+    # and the same loop with a linear element
+    lin = Loop(P, 1.0, pre=pre, post=post).step(t_end=20.0)
+    ref = ct.step_response(ct.feedback(P * post * pre, 1), T=lin.t).outputs.ravel()
+    assert np.max(np.abs(lin.y - ref)) <= 1e-4 * abs(ref[-1])
+
+
+def test_disturbance_and_noise_enter_where_they_should():
+    P, pre, post = PLANTS["mass-spring-damper"]
+    t = np.arange(20001) * 1e-3
+    d = np.sin(2 * t)
+    n = 0.1 * np.sin(7 * t)
+    res = Loop(P, 1.0, pre=pre, post=post).simulate(t, d=d, n=n)
+    sys_d = ct.feedback(P, post * pre)  # d -> y
+    sys_n = -ct.feedback(P * post * pre, 1)  # n -> y
+    ref = ct.forced_response(sys_d, t, d).outputs + ct.forced_response(sys_n, t, n).outputs
+    assert np.max(np.abs(res.y - ref)) < 1e-5
+
+
+def test_pid_loop_reproduces_the_paper_example_and_the_ideal_pd_is_exact_at_alpha_0():
+    r = step_response(0.0)
+    from higsym.closedloop import linear_reference
+
+    assert np.max(np.abs(r.y - linear_reference(r.t))) < 1e-4
+
+
+def test_step_reports_convergence():
+    loop = Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0), pre=2.0)
+    res = loop.step(t_end=60.0)
+    c = res.convergence
+    assert c["converged"] and set(c["relative_change"]) == set(res.metrics())
+    assert max(c["relative_change"].values()) <= c["tolerance"]
+    m = res.metrics(window=(40.0, 60.0))
+    assert m["rms_error"] < m["max_error"] < 0.05 and m["overshoot_pct"] > 0
+
+
+@pytest.mark.parametrize("element", [HIGS(1.0, 2.0), FractionalHIGS(0.5, 1.0, 2.0), GeneralizedHIGS(0.6, k_h=2.0),
+                                     ParallelHIGS(0.5, 1.0, 2.0)])
+def test_every_element_runs_in_a_loop_and_both_variants(element):
+    loop = Loop(1 / (s * (s + 1)), element, pre=2.0)
+    for variant in ("paper", "projection"):
+        res = loop.simulate(np.arange(12001) * 5e-3, r=1.0, variant=variant)
+        assert np.all(np.isfinite(res.y)) and np.max(np.abs(res.y)) < 5
+        assert set(np.unique(res.mode)) <= {1, 2, 3} and np.all(res.v * res.e >= 0)
+
+
+def test_proper_pds_do_not_tend_to_the_ideal_pd_within_reach():
+    """At alpha = 0.68 proper PDs give the same overshoot in both variants and tend to ~47.6 %,
+    not to the ideal PD's 43.6 % (projection) or 105 % (paper)."""
+    p = PIDParameters()
+    a = 0.68
+    study = pd_pole_study(a, factors=(10, 30, 100), variant="projection", t_end=0.03)
+    o = study["overshoot"]
+    assert o[0] > o[1] > o[2]  # falls as the pole grows ...
+    assert study["gap_to_ideal"] > 3.0  # ... towards a limit well above the ideal PD's
+    wf = 10 * p.omega_t
+    paper = step_response(a, 0.03, min(2e-6, 0.25 / wf), variant="paper", omega_f=wf)
+    proj = step_response(a, 0.03, min(2e-6, 0.25 / wf), variant="projection", omega_f=wf)
+    assert np.max(np.abs(paper.y - proj.y)) < 1e-12
+
+
+def test_circle_criterion_certified_loops_converge_from_random_states():
+    rng = np.random.default_rng(5)
+    certified = 0
+    for P, pre in ((1 / ((s + 1) * (s + 2)), 3.0), (1 / (s + 1) ** 3, 2.0), (ct.tf(*ct.pade(0.1, 3)) / (s + 1), 2.0)):
+        for element in (HIGS(1.0, 2.0), FractionalHIGS(0.5, 1.0, 2.0)):
+            loop = Loop(P, element, pre=pre)
+            cc = circle_criterion(loop)
+            assert cc.stable_linear_part
+            if not cc.certified:
+                continue
+            certified += 1
+            t = np.arange(8001) * 5e-3
+            for _ in range(3):
+                x0 = rng.normal(size=loop.nx)
+                res = loop.simulate(t, x0=x0)
+                assert abs(res.y[-1]) < 1e-3 * max(1.0, np.max(np.abs(res.y)))
+    assert certified >= 4
+
+
+def test_circle_criterion_cannot_certify_an_integrator_behind_the_element():
+    cc = circle_criterion(pid_loop(0.5))
+    assert not cc.certified and not cc.stable_linear_part
+
+
+def test_frd_interoperability():
+    w = np.logspace(-1, 2, 50)
+    N = hosidf_frd(FractionalHIGS(0.5, 1.0, 1.0), w)
+    np.testing.assert_allclose(np.squeeze(N.frdata), FractionalHIGS(0.5, 1.0, 1.0).describing_function(w))
+    P = ct.frd(1 / (s * (s + 1)), w)
+    L = N * P  # a product with a plant's frequency response works
+    assert np.allclose(np.squeeze(L.frdata), np.squeeze(N.frdata) * np.squeeze(P.frdata))
+    N3 = hosidf_frd(GeneralizedHIGS(0.6), w, n=3)
+    assert N3.ninputs == 1
+    loop = Loop(1 / (s * (s + 1)), 2.0, pre=1.0)
+    Ldf = loop.loop_gain_df(w)
+    np.testing.assert_allclose(np.squeeze(Ldf.frdata), np.squeeze(ct.frd(2 / (s * (s + 1)), w).frdata))
+    S = loop.sensitivity_df(w)
+    np.testing.assert_allclose(np.squeeze(S.frdata), 1 / (1 + np.squeeze(Ldf.frdata)))
+
+
+@pytest.mark.parametrize("make,error,match", [
+    (lambda: Loop(ct.tf([1], [1, 1], 0.1), HIGS()), ValueError, "continuous-time"),
+    (lambda: Loop(ct.rss(2, 2, 1), HIGS()), ValueError, "SISO"),
+    (lambda: Loop(1 / s, HIGS(), post=s + 1), ValueError, "give it a pole"),
+    (lambda: Loop(1 / s, HIGS(), pre=s**2), ValueError, "give it a pole"),
+    (lambda: Loop(1 / (s + 1), HIGS(), pre=1 + s), ValueError, "relative degree"),
+    (lambda: Loop(1.0, HIGS(), pre=1.0, post=1.0), ValueError, "own output"),
+    (lambda: Loop(1 / s, "HIGS"), TypeError, "element must be"),
+    (lambda: Loop(1 / s, HIGS()).simulate(np.arange(10.0), r=np.ones(9)), ValueError, "same length"),
+    (lambda: Loop(1 / s, HIGS()).simulate(np.arange(10.0), d=np.r_[np.ones(9), np.nan]), ValueError, "finite"),
+    (lambda: Loop(1 / (s + 1000), HIGS()).simulate(np.arange(10.0)), ValueError, "fastest pole"),
+    (lambda: pid_loop(0.5).simulate(np.arange(100) * 1e-6, r=1.0, n=0.1), ValueError, "noise"),
+    (lambda: Loop(1 / s, HIGS()).simulate(np.arange(10.0), hold="cubic"), ValueError, "hold"),
+    (lambda: Loop(1 / s, HIGS()).sine(-1.0, 10.0), ValueError, "omega"),
+])
+def test_bad_input(make, error, match):
+    with pytest.raises(error, match=match):
+        make()
+
+
+def test_sine_response_of_a_disturbance():
+    loop = Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0), pre=2.0)
+    res = loop.sine(1.0, 30.0, source="d")
+    m = res.metrics()
+    assert res.convergence["converged"] and math.isfinite(m["rms_error"]) and math.isnan(m["overshoot_pct"])
