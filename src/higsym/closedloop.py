@@ -215,30 +215,45 @@ def pd_pole_study(alpha: Any, factors=(10, 30, 100, 300, 1000), variant: str = "
             "limit": limit, "rate": rate, "gap_to_ideal": limit - ideal}
 
 
+def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, t_end: float = 0.05,
+                       tol: float = 1e-3, refinements: int = 3, params: PIDParameters = PIDParameters()) -> dict:
+    """One row of :func:`metrics_table`: the step halved until overshoot and settling time change by < ``tol``.
+
+    Starts at :data:`DEFAULT_STEP` (ideal PD) or :func:`proper_pd_step`; at most ``refinements``
+    halvings; the row reports the changes at the last halving and whether they are within ``tol``.
+    """
+    wf = None if omega_f is None else float(omega_f)
+    h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
+    rel = lambda x1, x2: abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else abs(x1 - x2)  # noqa: E731
+    coarse = step_response(alpha, t_end, h, params, variant=variant, omega_f=wf)
+    for k in range(refinements + 1):
+        fine = step_response(alpha, t_end, h / 2, params, variant=variant, omega_f=wf)
+        changes = (rel(coarse.overshoot, fine.overshoot), rel(coarse.settling_time, fine.settling_time))
+        if max(changes) <= tol or k == refinements:
+            break
+        coarse, h = fine, h / 2
+    return {"alpha": float(alpha), "variant": variant,
+            "pd": "ideal" if wf is None else f"{wf / params.omega_t:g} omega_t", "step_s": h / 2,
+            "overshoot_pct": fine.overshoot, "rise_time_s": fine.rise_time, "settling_time_s": fine.settling_time,
+            "peak_control": fine.peak_control, "overshoot_change": changes[0], "settling_time_change": changes[1],
+            "converged": max(changes) <= tol}
+
+
 def metrics_table(alphas=ALPHAS, variants=("paper", "projection"), pd_poles=(None, 10.0, 100.0),
-                  params: PIDParameters = PIDParameters(), t_end: float = 0.05) -> list[dict]:
+                  params: PIDParameters = PIDParameters(), t_end: float = 0.05, executor=None) -> list[dict]:
     """The PID example's metrics for every alpha, variant and PD (``None``: ideal; a factor of ``omega_t``).
 
-    Each row is converged in the step: it holds the relative change of overshoot and settling
-    time when the step is halved (``*_change``).
+    Each row is :func:`converged_response`; ``executor`` (any ``concurrent.futures.Executor``)
+    runs the rows in parallel.
     """
-    rows = []
-    for a in alphas:
-        for variant in variants:
-            for f in pd_poles:
-                wf = None if f is None else float(f) * params.omega_t
-                h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
-                r1 = step_response(a, t_end, h, params, variant=variant, omega_f=wf)
-                r2 = step_response(a, t_end, h / 2, params, variant=variant, omega_f=wf)
-                rel = lambda x1, x2: abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else abs(x1 - x2)  # noqa: E731
-                rows.append({"alpha": float(a), "variant": variant, "pd": "ideal" if f is None else f"{f:g} omega_t",
-                             "step_s": h, "overshoot_pct": r1.overshoot, "rise_time_s": r1.rise_time,
-                             "settling_time_s": r1.settling_time, "peak_control": r1.peak_control,
-                             "overshoot_change": rel(r1.overshoot, r2.overshoot),
-                             "settling_time_change": rel(r1.settling_time, r2.settling_time)})
-    return rows
+    jobs = [(a, v, None if f is None else float(f) * params.omega_t) for a in alphas for v in variants
+            for f in pd_poles]
+    if executor is None:
+        return [converged_response(a, v, wf, t_end, params=params) for a, v, wf in jobs]
+    futures = [executor.submit(converged_response, a, v, wf, t_end, params=params) for a, v, wf in jobs]
+    return [f.result() for f in futures]
 
 
 __all__ = ["OMEGA_C", "ALPHAS", "DEFAULT_STEP", "PIDParameters", "StepResponse", "step_response",
-           "pd_pole_study", "metrics_table", "proper_pd_step",
+           "pd_pole_study", "metrics_table", "converged_response", "proper_pd_step",
            "linear_reference", "convergence_study"]
