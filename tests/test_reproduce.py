@@ -13,7 +13,8 @@ from higsym.cli import main
 @pytest.fixture(scope="module")
 def out(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "out"
-    assert main(["reproduce", "--out", str(out), "--skip-notebooks"]) == 0
+    # the proper-PD rows of the PID table (minutes) are checked in tests/test_loop.py
+    assert main(["reproduce", "--out", str(out), "--skip-notebooks", "--pd-poles", "ideal"]) == 0
     return out
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from typing import Sequence
 
@@ -124,9 +125,26 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="out", help="output folder (default ./out)")
     r.add_argument("--skip-notebooks", action="store_true", help="do not execute the notebooks")
     r.add_argument("--skip-verification", action="store_true", help="do not re-run the verification gate")
-    r.set_defaults(func=lambda ns: __import__("higsym.reproduce", fromlist=["main"]).main(
-        ns.out, notebooks=not ns.skip_notebooks, verification=not ns.skip_verification))
+    r.add_argument("--pd-poles", default="ideal,10,100",
+                   help="PID table: PD poles as multiples of omega_t, 'ideal' for the ideal PD (default ideal,10,100)")
+    r.set_defaults(func=_cmd_reproduce)
     return p
+
+
+def _cmd_reproduce(ns) -> int:
+    from .reproduce import main as reproduce
+
+    poles = []
+    for item in ns.pd_poles.split(","):
+        item = item.strip()
+        try:
+            poles.append(None if item == "ideal" else float(item))
+        except ValueError:
+            raise ValueError(f"--pd-poles must list 'ideal' or positive numbers; got {item!r}") from None
+        if poles[-1] is not None and not (math.isfinite(poles[-1]) and poles[-1] > 0):
+            raise ValueError(f"--pd-poles must list 'ideal' or positive numbers; got {item!r}")
+    return reproduce(ns.out, notebooks=not ns.skip_notebooks, verification=not ns.skip_verification,
+                     pd_poles=tuple(poles))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

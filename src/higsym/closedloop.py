@@ -224,7 +224,11 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     """
     wf = None if omega_f is None else float(omega_f)
     h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
-    rel = lambda x1, x2: abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else abs(x1 - x2)  # noqa: E731
+    def rel(x1, x2):
+        if x1 == x2:  # including both inf (not settled within t_end at either step)
+            return 0.0
+        return abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else math.inf
+
     coarse = step_response(alpha, t_end, h, params, variant=variant, omega_f=wf)
     for k in range(refinements + 1):
         fine = step_response(alpha, t_end, h / 2, params, variant=variant, omega_f=wf)

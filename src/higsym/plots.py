@@ -266,6 +266,46 @@ def fig_harmonic_decay(n_max: int = 10001, omega: float = 100.0):
     return fig
 
 
+def _example_loops():
+    import control as ct
+
+    from .loop import Loop
+    from .model import FractionalHIGS
+
+    s = ct.tf("s")
+    motor = {a: Loop(1 / (s * (s + 1)), FractionalHIGS(a, 1.0, 2.0), pre=2.0) for a in (0.4, 0.7, 1.0)}
+    certified = Loop(1 / ((s + 1) * (s + 2)), FractionalHIGS(0.7, 1.0, 2.0), pre=3.0)
+    return motor, certified
+
+
+def fig_loop_step():
+    """Your own loop (notebook 07): ``1/(s(s + 1))`` with a fractional-order HIGS, both variants."""
+    plt = _plt()
+    motor, _ = _example_loops()
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for a, loop in motor.items():
+        for variant, ls in (("paper", "-"), ("projection", "--")):
+            r = loop.step(t_end=40.0, variant=variant)
+            ax.plot(r.t, r.y, ls=ls, label=rf"$\alpha = {a:g}$, {variant}")
+    ax.set_xlabel(r"$t$ (s)")
+    ax.set_ylabel(r"$y$")
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(r"Step response, plant $1/(s(s+1))$, element $\mathcal{H}_f(\alpha, \omega_h = 1, k_h = 2)$",
+                 fontsize=10)
+    return fig
+
+
+def fig_loop_circle():
+    """The circle criterion for the sector ``[0, k_h]`` on a loop it certifies (notebook 07)."""
+    from .loop import circle_criterion
+
+    plt = _plt()
+    _, loop = _example_loops()
+    fig, ax = plt.subplots(figsize=(5.2, 4.6))
+    circle_criterion(loop).plot(ax)
+    return fig
+
+
 #: every figure, by the file stem that ``higsym reproduce`` uses
 FIGURES = {
     "fig_HIGS": fig_higs,
@@ -278,6 +318,8 @@ FIGURES = {
     "fig_3rd": fig_third,
     "fig_VaryAlpha": fig_vary_alpha,
     "fig_harmonic_decay": fig_harmonic_decay,
+    "fig_loop_step": fig_loop_step,
+    "fig_loop_circle": fig_loop_circle,
 }
 
 __all__ = ["FIGURES", "bode"] + [f.__name__ for f in FIGURES.values()]

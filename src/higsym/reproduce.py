@@ -68,7 +68,8 @@ def execute_notebooks(outdir: Path, source: Path = NOTEBOOKS, timeout: int = 600
     return written
 
 
-def main(out: str = "out", notebooks: bool = True, verification: bool = True) -> int:
+def main(out: str = "out", notebooks: bool = True, verification: bool = True,
+         pd_poles: tuple = (None, 10.0, 100.0)) -> int:
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     written: dict[str, list[str]] = {}
@@ -129,9 +130,16 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True) ->
         return names
 
     def pid_table():
-        metrics = [r.metrics() for r in responses]
-        return _write_table(outdir, "pid_metrics", tuple(metrics[0]), [tuple(m.values()) for m in metrics],
-                            "PID example (Section IV): unit-step metrics, 2 % settling band, t_end = 0.05 s")
+        from concurrent.futures import ProcessPoolExecutor
+
+        from .closedloop import metrics_table
+
+        with ProcessPoolExecutor(max_workers=2) as pool:
+            rows = metrics_table(pd_poles=pd_poles, executor=pool)
+        return _write_table(outdir, "pid_metrics", tuple(rows[0]), [tuple(r.values()) for r in rows],
+                            "PID example (Section IV): unit-step metrics, 2 % settling band, t_end = 0.05 s; "
+                            "both variants; ideal PD and proper PDs (1 + s/omega_d)/(1 + s/omega_f); each row's "
+                            "step halved until overshoot and settling time change by < 1e-3")
 
     def errata_report():
         from . import errata
@@ -169,7 +177,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True) ->
     t0 = time.perf_counter()
     responses = [step_response(a, variant=v) for v in ("paper", "projection") for a in CL_ALPHAS]
     progress(f"PID step responses for alpha in {CL_ALPHAS}, both variants ({time.perf_counter() - t0:.1f} s)")
-    run("PID metrics", pid_table)
+    run(f"PID metrics, PD poles {['ideal' if f is None else f'{f:g} omega_t' for f in pd_poles]}", pid_table)
     run("figures", figures)
     run("errata", errata_report)
     if verification:
