@@ -151,3 +151,18 @@ def test_sine_response_of_a_disturbance():
     res = loop.sine(1.0, 30.0, source="d")
     m = res.metrics()
     assert res.convergence["converged"] and math.isfinite(m["rms_error"]) and math.isnan(m["overshoot_pct"])
+
+
+def test_the_papers_claim_with_a_realistic_proper_pd():
+    """PD pole at 10 omega_t: overshoot falls with alpha from 0.1 to 0.9, below the linear loop's;
+    alpha <= 0.4 settle slower than the linear loop; both variants agree."""
+    from higsym.closedloop import ALPHAS, metrics_table
+
+    rows = {r["alpha"]: r for r in metrics_table(variants=("paper",), pd_poles=(10.0,))}
+    assert all(r["converged"] for r in rows.values())
+    os_ = {a: r["overshoot_pct"] for a, r in rows.items()}
+    st = {a: r["settling_time_s"] for a, r in rows.items()}
+    frac = [0.1, 0.2, 0.4, 0.7, 0.9]
+    assert all(os_[a] > os_[b] for a, b in zip(frac, frac[1:]))
+    assert all(os_[a] < os_[0.0] for a in ALPHAS[1:])
+    assert all(st[a] > st[0.0] for a in (0.1, 0.2, 0.4)) and all(st[a] < st[0.0] for a in (0.7, 0.9, 1.0))

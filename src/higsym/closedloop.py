@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from . import _params
+from .loop import rise_time, settling_time
 
 OMEGA_C = 200 * math.pi
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
@@ -89,20 +90,12 @@ class StepResponse:
     @property
     def rise_time(self) -> float:
         """From 10 % to 90 % of the final value, linearly interpolated between samples."""
-        return _crossing(self.t, self.y, 0.9) - _crossing(self.t, self.y, 0.1)
+        return rise_time(self.t, self.y, 1.0)
 
     @property
     def settling_time(self) -> float:
         """Last time ``|y - 1| > 0.02`` (interpolated); ``inf`` if not settled by the end."""
-        out = np.abs(self.y - 1.0) > 0.02
-        if out[-1]:
-            return math.inf
-        if not out.any():
-            return 0.0
-        i = int(np.flatnonzero(out)[-1])
-        y0, y1 = self.y[i] - 1.0, self.y[i + 1] - 1.0
-        level = 0.02 if y0 > 0 else -0.02
-        return float(self.t[i] + (self.t[i + 1] - self.t[i]) * (y0 - level) / (y0 - y1))
+        return settling_time(self.t, self.y, 1.0, 0.02)
 
     @property
     def peak_control(self) -> float:
@@ -112,15 +105,6 @@ class StepResponse:
     def metrics(self) -> dict:
         return {"alpha": self.alpha, "variant": self.variant, "overshoot_pct": self.overshoot, "rise_time_s": self.rise_time,
                 "settling_time_s": self.settling_time, "peak_control": self.peak_control}
-
-
-def _crossing(t, y, level):
-    i = int(np.argmax(y >= level))
-    if y[i] < level:
-        return math.inf
-    if i == 0:
-        return float(t[0])
-    return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y[i - 1]) / (y[i] - y[i - 1]))
 
 
 def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,

@@ -196,25 +196,11 @@ class LoopResponse:
 
     def rise_time(self, final: float | None = None) -> float:
         """From 10 % to 90 % of the final value, interpolated between samples."""
-        f = float(self.r[-1]) if final is None else final
-        if not f:
-            return math.nan
-        return _crossing(self.t, self.y / f, 0.9) - _crossing(self.t, self.y / f, 0.1)
+        return rise_time(self.t, self.y, float(self.r[-1]) if final is None else final)
 
     def settling_time(self, band: float = 0.02, final: float | None = None) -> float:
         """Last time ``|y - final| > band*|final|``; ``inf`` if not settled by the end."""
-        f = float(self.r[-1]) if final is None else final
-        if not f:
-            return math.nan
-        out = np.abs(self.y - f) > band * abs(f)
-        if out[-1]:
-            return math.inf
-        if not out.any():
-            return 0.0
-        i = int(np.flatnonzero(out)[-1])
-        y0, y1 = self.y[i] - f, self.y[i + 1] - f
-        level = band * abs(f) * (1 if y0 > 0 else -1)
-        return float(self.t[i] + (self.t[i + 1] - self.t[i]) * (y0 - level) / (y0 - y1))
+        return settling_time(self.t, self.y, float(self.r[-1]) if final is None else final, band)
 
     def metrics(self, window: tuple[float, float] | None = None) -> dict:
         """Overshoot [%], rise and settling time [s], peak and RMS control, RMS and max error in ``window``."""
@@ -253,6 +239,28 @@ def _crossing(t, y, level):
     if i == 0:
         return float(t[0])
     return float(t[i - 1] + (t[i] - t[i - 1]) * (level - y[i - 1]) / (y[i] - y[i - 1]))
+
+
+def rise_time(t: np.ndarray, y: np.ndarray, final: float) -> float:
+    """From 10 % to 90 % of ``final``, interpolated between samples (NaN for ``final = 0``)."""
+    if not final:
+        return math.nan
+    return _crossing(t, y / final, 0.9) - _crossing(t, y / final, 0.1)
+
+
+def settling_time(t: np.ndarray, y: np.ndarray, final: float, band: float = 0.02) -> float:
+    """Last time ``|y - final| > band*|final|``, interpolated; ``inf`` if not settled by the end."""
+    if not final:
+        return math.nan
+    out = np.abs(y - final) > band * abs(final)
+    if out[-1]:
+        return math.inf
+    if not out.any():
+        return 0.0
+    i = int(np.flatnonzero(out)[-1])
+    y0, y1 = y[i] - final, y[i + 1] - final
+    level = band * abs(final) * (1 if y0 > 0 else -1)
+    return float(t[i] + (t[i + 1] - t[i]) * (y0 - level) / (y0 - y1))
 
 
 def _discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -668,4 +676,5 @@ def pid_loop(alpha: Any, omega_f: float | None = None, omega_c: float = 200 * ma
     return Loop(plant=1 / s**2, element=H, pre=pd, post=lag * w_i * (1 + omega_r / s), parallel=lag)
 
 
-__all__ = ["Loop", "LoopResponse", "CircleCriterion", "circle_criterion", "hosidf_frd", "pid_loop", "HOLDS"]
+__all__ = ["Loop", "LoopResponse", "CircleCriterion", "circle_criterion", "hosidf_frd", "pid_loop", "HOLDS",
+           "rise_time", "settling_time"]
