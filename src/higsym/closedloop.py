@@ -193,7 +193,7 @@ def pd_pole_study(alpha: Any, factors=(10, 30, 100, 300, 1000), variant: str = "
     ideal = step_response(alpha, t_end, DEFAULT_STEP, params, variant=variant).overshoot
     d1, d2 = os_[-2] - os_[-3], os_[-1] - os_[-2]
     ratio = d1 / d2 if d2 else math.inf
-    limit = os_[-1] - d2 / (ratio - 1) if math.isfinite(ratio) and ratio != 1 else os_[-1]
+    limit = os_[-1] + d2 / (ratio - 1) if math.isfinite(ratio) and ratio != 1 else os_[-1]  # geometric tail
     rate = math.log(abs(ratio)) / math.log(fs[-1] / fs[-2]) if math.isfinite(ratio) and ratio else math.inf
     return {"alpha": float(alpha), "variant": variant, "factors": fs, "overshoot": os_, "ideal": ideal,
             "limit": limit, "rate": rate, "gap_to_ideal": limit - ideal}
