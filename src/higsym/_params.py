@@ -18,6 +18,11 @@ _SCALAR_TYPES = (Real, str, Decimal, Fraction, mpmath.mpf, np.floating, np.integ
 
 
 def _describe(value: Any) -> str:
+    """A short, plain rendering of a user's value (numpy scalars as plain numbers)."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    elif isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 

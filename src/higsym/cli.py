@@ -59,10 +59,17 @@ def _cmd_harmonics(ns: argparse.Namespace) -> int:
 
 
 def _cmd_table(ns: argparse.Namespace) -> int:
-    from .tables import FORMATS
+    from .tables import FORMATS, format_from_suffix
 
-    if ns.format not in FORMATS:  # before any work, so that nothing is computed for a typo
+    if ns.format is not None and ns.format not in FORMATS:  # before any work: nothing is computed for a typo
         raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {ns.format!r}")
+    if ns.output:
+        implied = format_from_suffix(ns.output)
+        if ns.format is not None and ns.format != implied:
+            raise ValueError(f"--format {ns.format} does not match the extension of {ns.output!r} ({implied}); "
+                             "drop --format or change the extension")
+        ns.format = implied
+    ns.format = ns.format or "csv"
     table = _table(ns)
     if ns.output:
         table.write(ns.output, ns.format)
@@ -107,7 +114,8 @@ def build_parser() -> argparse.ArgumentParser:
     _model_args(tb, many=True)
     tb.add_argument("--n-max", type=int, required=True, help=f"highest harmonic, 1..{MAX_N}")
     tb.add_argument("--even", action="store_true", help="include the (zero) even harmonics")
-    tb.add_argument("--format", default="csv", help="csv (default), json or latex")
+    tb.add_argument("--format", default=None,
+                    help="csv, json or latex (default: from the -o extension .csv/.json/.tex, else csv)")
     tb.add_argument("-o", "--output", default=None, help="write to this file (atomically) instead of stdout")
     tb.set_defaults(func=_cmd_table)
     er = sub.add_parser("errata", help="the paper's misprints with corrections and witnesses")
@@ -151,7 +159,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         ns = build_parser().parse_args(argv)
         return ns.func(ns)
-    except (_UsageError, ValueError, TypeError, OSError) as exc:
+    except OSError as exc:
+        where = getattr(exc, "user_path", None) or exc.filename
+        reason = exc.strerror or str(exc)
+        print(f"higsym: error: cannot write {where}: {reason}" if where else f"higsym: error: {reason}",
+              file=sys.stderr)
+        return 2
+    except (_UsageError, ValueError, TypeError) as exc:
         print(f"higsym: error: {exc}", file=sys.stderr)
         return 2
 

@@ -120,12 +120,16 @@ class HarmonicTable:
 
     def write(self, path, fmt: str | None = None) -> None:
         """Write to ``path`` (format from ``fmt`` or the suffix ``.csv``, ``.json``, ``.tex``), atomically."""
-        if fmt is None:
-            suffix = str(path).rsplit(".", 1)[-1].lower()
-            fmt = {"csv": "csv", "json": "json", "tex": "latex"}.get(suffix)
-            if fmt is None:
-                raise ValueError(f"cannot tell the format from {str(path)!r}: use .csv, .json or .tex, or pass fmt")
-        atomic_write(path, self.render(fmt))
+        atomic_write(path, self.render(format_from_suffix(path) if fmt is None else fmt))
+
+
+def format_from_suffix(path) -> str:
+    """``csv``, ``json`` or ``latex`` from a file name's suffix ``.csv``, ``.json``, ``.tex``."""
+    suffix = str(path).rsplit(".", 1)[-1].lower() if "." in str(path) else ""
+    fmt = {"csv": "csv", "json": "json", "tex": "latex"}.get(suffix)
+    if fmt is None:
+        raise ValueError(f"cannot tell the format from {str(path)!r}: use .csv, .json or .tex, or pass the format")
+    return fmt
 
 
 def simple_table(columns: tuple[str, ...], rows: list, fmt: str, caption: str | list[str] = "", digits: int = 6,
@@ -203,4 +207,5 @@ def harmonic_table(model, omega: Any, n_max: int, dps: int | None = None, even: 
     return HarmonicTable(metadata=metadata, omega=omegas, rows=rows, dps=dps)
 
 
-__all__ = ["MAX_N", "FORMATS", "COLUMNS", "HarmonicTable", "harmonic_table", "simple_table", "check_n_max"]
+__all__ = ["MAX_N", "FORMATS", "COLUMNS", "HarmonicTable", "harmonic_table", "simple_table", "check_n_max",
+           "format_from_suffix"]

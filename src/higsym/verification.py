@@ -56,17 +56,20 @@ class VerificationFailed(ArithmeticError):
 class Report:
     """Worst error (relative to ``|N_1|``) per check, with the grid and the software versions."""
 
-    checks: dict = field(default_factory=dict)  # name -> {"worst": float, "tolerance": float, "n_max": int}
+    checks: dict = field(default_factory=dict)  # name -> {"worst", "tolerance", "n_max", "skipped"}
     points: list = field(default_factory=list)
     versions: dict = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
-        return all(c["worst"] <= c["tolerance"] for c in self.checks.values())
+        return all(c.get("skipped") or c["worst"] <= c["tolerance"] for c in self.checks.values())
 
     def table(self) -> str:
         rows = [f"{'check':<30} {'n_max':>5} {'worst/|N_1|':>12} {'tolerance':>10}  result"]
         for name, c in self.checks.items():
+            if c.get("skipped"):
+                rows.append(f"{name:<30} {c['n_max']:>5} {'-':>12} {c['tolerance']:>10.0e}  skipped")
+                continue
             ok = "ok" if c["worst"] <= c["tolerance"] else "FAILED"
             rows.append(f"{name:<30} {c['n_max']:>5} {c['worst']:>12.3e} {c['tolerance']:>10.0e}  {ok}")
         rows.append(f"grid: {len(self.points)} points (" + ", ".join(p["covers"] for p in self.points) + ")")
@@ -123,7 +126,8 @@ def verify(modules: tuple[ModuleType, ModuleType] | None = None, simulator: bool
     report = Report(versions=versions())
     for name, tol in TOLERANCES.items():
         nmax = SIMULATOR_N_MAX if "simulator" in name else QUADRATURE_N_MAX
-        report.checks[name] = {"worst": 0.0, "tolerance": tol, "n_max": nmax}
+        report.checks[name] = {"worst": 0.0, "tolerance": tol, "n_max": nmax,
+                               "skipped": "simulator" in name and not simulator}
     ns_q = list(range(1, QUADRATURE_N_MAX + 1, 2))
     ns_s = list(range(1, SIMULATOR_N_MAX + 1, 2))
 
