@@ -43,10 +43,16 @@ def test_tables_hold_the_expected_values(out):
     assert last.startswith("10001,")
 
 
+def plt_close(fig):
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
 def test_figures_hold_the_expected_curves():
     fig = plots.fig_higs_freq()
     phase = fig.axes[1].lines[1]  # omega_h = k_h = 1
-    assert "omega_h = 1, k_h = 1" in phase.get_label()
+    assert r"$\omega_h = 1$, $k_h = 1$" == phase.get_label()
     assert abs(phase.get_ydata()[-1] + 38.15) < 0.1  # HIGS phase at high frequency
     fig = plots.fig_frhigs_imp()
     lpf = fig.axes[1].lines[0]  # alpha = 0: a low-pass filter with omega_r = 1
@@ -56,6 +62,15 @@ def test_figures_hold_the_expected_curves():
     for line in fig.axes[0].lines:
         e, u = line.get_xdata(), line.get_ydata()
         assert np.all(e * u >= -1e-12) and np.all(np.abs(u) <= np.abs(e) + 1e-9)  # inside the sector
+    for fn in plots.FIGURES.values():  # every axis labelled, mathtext for the paper's symbols
+        f = fn()
+        for ax in f.axes:
+            assert ax.get_xlabel() or ax.get_shared_x_axes().get_siblings(ax) != [ax], (fn.__name__, "x")
+            assert ax.get_ylabel() or ax.get_shared_y_axes().get_siblings(ax) != [ax], (fn.__name__, "y")
+            texts = [ax.get_title(), ax.get_xlabel(), ax.get_ylabel()] + [ln.get_label() for ln in ax.lines]
+            assert not [t for t in texts if ("alpha" in t or "omega" in t or "gamma" in t) and "$" not in t], \
+                (fn.__name__, texts)
+        plt_close(f)
     import matplotlib.pyplot as plt
 
     plt.close("all")

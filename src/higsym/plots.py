@@ -40,12 +40,12 @@ def _bode(axes, w, N, label, **kw):
     axes[1].semilogx(w, np.degrees(np.angle(N)), label=label, **kw)
 
 
-def _bode_axes(title: str):
+def _bode_axes(title: str, n: int = 1):
     plt = _plt()
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(6.4, 5.4))
-    axes[0].set_ylabel("magnitude [dB]")
-    axes[1].set_ylabel("phase [deg]")
-    axes[1].set_xlabel("omega [rad/s]")
+    axes[0].set_ylabel(rf"$|N_{{{n}}}|$ (dB)")
+    axes[1].set_ylabel(rf"$\angle N_{{{n}}}$ (deg)")
+    axes[1].set_xlabel(r"$\omega$ (rad/s)")
     axes[0].set_title(title, fontsize=10)
     for ax in axes:
         ax.grid(True, which="both", lw=0.3)
@@ -64,7 +64,7 @@ def bode(models, omega=None, title: str = "Describing function", n: int = 1, **l
     """
     w = np.logspace(-3, 4, 400) if omega is None else np.asarray(omega, dtype=float)
     items = models.items() if isinstance(models, dict) else ((repr(m), m) for m in models)
-    fig, axes = _bode_axes(title)
+    fig, axes = _bode_axes(title, n)
     for label, model in items:
         _bode(axes, w, model.hosidf(n, w), label, **line_kw)
     axes[0].legend(fontsize=7)
@@ -72,7 +72,8 @@ def bode(models, omega=None, title: str = "Describing function", n: int = 1, **l
 
 
 def _mode_spans(ax, t, mode):
-    colors = {2: ("tab:orange", "gain mode F_2 (u = k_h e)"), 3: ("tab:green", "gain mode F_3 (u = 0)")}
+    colors = {2: ("tab:orange", r"gain mode $\mathcal{F}_2$ ($u = k_h e$)"),
+              3: ("tab:green", r"gain mode $\mathcal{F}_3$ ($u = 0$)")}
     seen = set()
     edges = np.flatnonzero(np.diff(mode)) + 1
     starts = np.r_[0, edges]
@@ -96,12 +97,13 @@ def fig_higs():
     sim = simulate(HIGS(1.0, 1.0), t, e, periods=2)
     M = t.size
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    ax.plot(t, e, "k", lw=0.8, label="e (= k_h e)")
-    ax.plot(t, sim.u[-M:], "tab:blue", label="u (HIGS)")
+    ax.plot(t, e, "k", lw=0.8, label=r"$e$ ($= k_h e$)")
+    ax.plot(t, sim.u[-M:], "tab:blue", label=r"$u$ (HIGS)")
     _mode_spans(ax, t, sim.mode[-M:])
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel(r"$t$ (s)")
+    ax.set_ylabel(r"$e$, $u$")
     ax.legend(fontsize=7, loc="lower left")
-    ax.set_title("HIGS response to sin t + 0.7 sin 3t (omega_h = k_h = 1)", fontsize=10)
+    ax.set_title(r"HIGS response to $\sin t + 0.7 \sin 3t$ ($\omega_h = k_h = 1$)", fontsize=10)
     return fig
 
 
@@ -112,10 +114,10 @@ def fig_higs_freq():
     w = np.logspace(-2, 3, 400)
     fig, axes = _bode_axes("Describing function of the HIGS")
     for wh in (0.5, 1.0, 2.0):
-        _bode(axes, w, HIGS(wh, 1.0).describing_function(w), f"omega_h = {wh:g}, k_h = 1")
+        _bode(axes, w, HIGS(wh, 1.0).describing_function(w), rf"$\omega_h = {wh:g}$, $k_h = 1$")
     for kh in (0.5, 2.0):
-        _bode(axes, w, HIGS(1.0, kh).describing_function(w), f"omega_h = 1, k_h = {kh:g}", ls="--")
-    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
+        _bode(axes, w, HIGS(1.0, kh).describing_function(w), rf"$\omega_h = 1$, $k_h = {kh:g}$", ls="--")
+    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":", label=r"$-38.15^\circ$ (HIGS limit)")
     axes[0].legend(fontsize=7)
     return fig
 
@@ -137,12 +139,13 @@ def fig_single():
     plt = _plt()
     t, e, us = _steady_outputs(SINGLE_ALPHAS)
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    ax.plot(t, e, "k", lw=0.8, label="e = k_h e")
+    ax.plot(t, e, "k", lw=0.8, label=r"$e = k_h e$")
     for a, u in us.items():
-        ax.plot(t, u, label=f"alpha = {a:g}")
-    ax.set_xlabel("t [s]")
+        ax.plot(t, u, label=rf"$\alpha = {a:g}$")
+    ax.set_xlabel(r"$t$ (s)")
+    ax.set_ylabel(r"$u$")
     ax.legend(fontsize=7, ncol=2)
-    ax.set_title("Fractional-order HIGS, input sin(3t) (omega_h = k_h = 1)", fontsize=10)
+    ax.set_title(r"Fractional-order HIGS, input $\sin 3t$ ($\omega_h = k_h = 1$)", fontsize=10)
     return fig
 
 
@@ -151,13 +154,13 @@ def fig_sector():
     plt = _plt()
     t, e, us = _steady_outputs(SINGLE_ALPHAS)
     fig, ax = plt.subplots(figsize=(4.8, 4.4))
-    ax.fill_between([-1, 0, 1], [-1, 0, 1], 0, color="0.9", label="sector F (k_h = 1)")
+    ax.fill_between([-1, 0, 1], [-1, 0, 1], 0, color="0.9", label=r"sector $\mathcal{F}$ ($k_h = 1$)")
     for a, u in us.items():
-        ax.plot(e, u, label=f"alpha = {a:g}")
-    ax.set_xlabel("e")
-    ax.set_ylabel("u")
+        ax.plot(e, u, label=rf"$\alpha = {a:g}$")
+    ax.set_xlabel(r"$e$")
+    ax.set_ylabel(r"$u$")
     ax.legend(fontsize=7)
-    ax.set_title("e-u plane", fontsize=10)
+    ax.set_title(r"$e$-$u$ plane", fontsize=10)
     return fig
 
 
@@ -166,15 +169,19 @@ def fig_fr_higs_freq():
     from .model import FractionalHIGS
 
     w = np.logspace(-3, 4, 500)
-    fig, axes = _bode_axes("Describing function of the fractional-order HIGS (omega_h = k_h = 1)")
+    fig, axes = _bode_axes(r"Describing function of the fractional-order HIGS ($\omega_h = k_h = 1$)")
+    marked = False
     for a in ALPHAS:
         m = FractionalHIGS(a, 1.0, 1.0)
-        _bode(axes, w, m.describing_function(w), f"alpha = {a:g}")
+        _bode(axes, w, m.describing_function(w), rf"$\alpha = {a:g}$")
         wb = m.regime_boundary_frequency()
         if 0 < wb < np.inf and w[0] <= wb <= w[-1]:
             N = m.describing_function(wb)
-            axes[1].plot([wb], [np.degrees(np.angle(N))], "k.", ms=4)
-    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
+            axes[1].plot([wb], [np.degrees(np.angle(N))], "k.", ms=4,
+                         label=None if marked else r"regime boundary $\omega_b$ (gain below)")
+            marked = True
+    axes[1].axhline(-38.146, color="k", lw=0.6, ls=":", label=r"$-38.15^\circ$ (HIGS limit)")
+    axes[1].legend(fontsize=7, loc="lower left")
     axes[0].legend(fontsize=7, ncol=2)
     return fig
 
@@ -183,10 +190,11 @@ def fig_frhigs_imp():
     """Fig. ``fig.FrHIGS Imp``: ``N_1`` of the generalized HIGS (architecture a, cut-off tuned, omega_r = 1)."""
     from .architectures import GeneralizedHIGS
 
-    fig = bode({f"alpha = {a:g}": GeneralizedHIGS(a) for a in ALPHAS}, np.logspace(-2, 4, 500),
-               "Generalized HIGS, architecture a (omega_r = omega_cf = 1)")
-    fig.axes[1].axhline(-38.146, color="k", lw=0.6, ls=":")
+    fig = bode({rf"$\alpha = {a:g}$": GeneralizedHIGS(a) for a in ALPHAS}, np.logspace(-2, 4, 500),
+               r"Generalized HIGS, architecture a ($\omega_r = \omega_{cf} = 1$)")
+    fig.axes[1].axhline(-38.146, color="k", lw=0.6, ls=":", label=r"$-38.15^\circ$ and $-90^\circ$")
     fig.axes[1].axhline(-90, color="k", lw=0.6, ls=":")
+    fig.axes[1].legend(fontsize=7, loc="lower left")
     return fig
 
 
@@ -199,14 +207,14 @@ def fig_harmonics(alpha: float = 0.68, beta: float = 0.5, omega: float = 100.0):
     Na = np.abs(GeneralizedHIGS(alpha).hosidf(n, omega))
     Nb = np.abs(ParallelHIGS(beta).hosidf(n, omega))
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    ax.bar(n - 0.2, Na, 0.4, label=f"architecture a, alpha = {alpha:g}")
-    ax.bar(n + 0.2, Nb, 0.4, label=f"architecture b, beta = {beta:g}")
+    ax.bar(n - 0.2, Na, 0.4, label=rf"architecture a, $\alpha = {alpha:g}$")
+    ax.bar(n + 0.2, Nb, 0.4, label=rf"architecture b, $\beta = {beta:g}$")
     ax.set_yscale("log")
-    ax.set_xlabel("harmonic n")
-    ax.set_ylabel("|N_n|")
+    ax.set_xlabel(r"harmonic $n$")
+    ax.set_ylabel(r"$|N_n|$")
     ax.set_xticks(n)
     ax.legend(fontsize=7)
-    ax.set_title(f"Harmonics at omega = {omega:g} rad/s (even n vanish)", fontsize=10)
+    ax.set_title(rf"Harmonics at $\omega = {omega:g}$ rad/s (even $n$ vanish)", fontsize=10)
     return fig
 
 
@@ -217,13 +225,13 @@ def fig_third(omega: float = 100.0):
     plt = _plt()
     c = third_harmonic_curves(omega)
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    ax.plot(c.phase_a, c.n3_a, label="architecture a (alpha)")
-    ax.plot(c.phase_b, c.n3_b, label="architecture b (beta)")
+    ax.plot(c.phase_a, c.n3_a, label=r"architecture a ($\alpha$)")
+    ax.plot(c.phase_b, c.n3_b, label=r"architecture b ($\beta$)")
     ax.plot([c.phase_a[-1]], [c.n3_a[-1]], "o", color="tab:green", label="HIGS")
-    ax.set_xlabel("phase of N_1 [deg]")
-    ax.set_ylabel("|N_3|")
+    ax.set_xlabel(r"$\angle N_1$ (deg)")
+    ax.set_ylabel(r"$|N_3|$")
     ax.legend(fontsize=7)
-    ax.set_title(f"Third harmonic at omega = {omega:g} rad/s", fontsize=10)
+    ax.set_title(rf"Third harmonic at $\omega = {omega:g}$ rad/s", fontsize=10)
     return fig
 
 
@@ -258,11 +266,11 @@ def fig_harmonic_decay(n_max: int = 10001, omega: float = 100.0):
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     for a in (0.2, 0.5, 0.68, 1.0):
         N = np.abs(FractionalHIGS(a, 1.0, 1.0).hosidf(n, omega))
-        ax.loglog(n, N / N[0], lw=0.8, label=f"alpha = {a:g}")
-    ax.set_xlabel("odd harmonic n")
-    ax.set_ylabel("|N_n| / |N_1|")
+        ax.loglog(n, N / N[0], lw=0.8, label=rf"$\alpha = {a:g}$")
+    ax.set_xlabel(r"odd harmonic $n$")
+    ax.set_ylabel(r"$|N_n| / |N_1|$")
     ax.legend(fontsize=7)
-    ax.set_title(f"Harmonics to n = {n_max} at omega = {omega:g} rad/s", fontsize=10)
+    ax.set_title(rf"Harmonics to $n = {n_max}$ at $\omega = {omega:g}$ rad/s", fontsize=10)
     return fig
 
 
