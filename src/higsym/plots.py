@@ -71,6 +71,12 @@ def bode(models, omega=None, title: str = "Describing function", n: int = 1, **l
     return fig
 
 
+def _legend_of_marks(ax):
+    """A legend of the reference marks only (the curves are named in the magnitude panel)."""
+    marks = [ln for ln in ax.lines if ln.get_color() == "k" and not ln.get_label().startswith("_")]
+    ax.legend(handles=marks, fontsize=7, loc="lower left")
+
+
 def _mode_spans(ax, t, mode):
     colors = {2: ("tab:orange", r"gain mode $\mathcal{F}_2$ ($u = k_h e$)"),
               3: ("tab:green", r"gain mode $\mathcal{F}_3$ ($u = 0$)")}
@@ -119,6 +125,7 @@ def fig_higs_freq():
         _bode(axes, w, HIGS(1.0, kh).describing_function(w), rf"$\omega_h = 1$, $k_h = {kh:g}$", ls="--")
     axes[1].axhline(-38.146, color="k", lw=0.6, ls=":", label=r"$-38.15^\circ$ (HIGS limit)")
     axes[0].legend(fontsize=7)
+    _legend_of_marks(axes[1])
     return fig
 
 
@@ -181,7 +188,7 @@ def fig_fr_higs_freq():
                          label=None if marked else r"regime boundary $\omega_b$ (gain below)")
             marked = True
     axes[1].axhline(-38.146, color="k", lw=0.6, ls=":", label=r"$-38.15^\circ$ (HIGS limit)")
-    axes[1].legend(fontsize=7, loc="lower left")
+    _legend_of_marks(axes[1])
     axes[0].legend(fontsize=7, ncol=2)
     return fig
 
@@ -194,7 +201,7 @@ def fig_frhigs_imp():
                r"Generalized HIGS, architecture a ($\omega_r = \omega_{cf} = 1$)")
     fig.axes[1].axhline(-38.146, color="k", lw=0.6, ls=":", label=r"$-38.15^\circ$ and $-90^\circ$")
     fig.axes[1].axhline(-90, color="k", lw=0.6, ls=":")
-    fig.axes[1].legend(fontsize=7, loc="lower left")
+    _legend_of_marks(fig.axes[1])
     return fig
 
 
