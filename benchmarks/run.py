@@ -25,7 +25,8 @@ def _best(fn, repeat=5):
 
 
 def bench_import() -> tuple[str, str]:
-    code = "import time; t=time.perf_counter(); import higsym, sys; print(time.perf_counter()-t, 'sympy' in sys.modules)"
+    code = ("import time; t=time.perf_counter(); import higsym, sys; "
+            "print(time.perf_counter()-t, 'sympy' in sys.modules)")
     runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
             for _ in range(5)]
     t = statistics.median(float(r[0]) for r in runs)
@@ -99,9 +100,11 @@ def bench_float64() -> list[tuple[str, str]]:
     t_f = _best(fft_all, repeat=2)
     fft_err = np.max(np.abs(fft_all() - m.hosidf(n, w).T) / np.abs(m.hosidf(1, w).T))
     return [
-        ("float64 hosidf, 1000 omegas x 500 odd n", f"{t * 1e3:.1f} ms = {rate:.3g} coefficients/s ({rate / 2:.3g} N_n/s)"),
-        ("scipy quad (QAWO cos/sin weight) per coefficient", f"{quad_rate:.3g} coefficients/s: closed form "
-                                                               f"{rate / quad_rate:.3g}x faster; quad error {quad_err:.1e}*|N_1|"),
+        ("float64 hosidf, 1000 omegas x 500 odd n",
+         f"{t * 1e3:.1f} ms = {rate:.3g} coefficients/s ({rate / 2:.3g} N_n/s)"),
+        ("scipy quad (QAWO cos/sin weight) per coefficient",
+         f"{quad_rate:.3g} coefficients/s: closed form {rate / quad_rate:.3g}x faster; "
+         f"quad error {quad_err:.1e}*|N_1|"),
         ("FFT of 4096 samples per period, same 1000 x 500", f"{t_f * 1e3:.1f} ms: closed form {t_f / t:.2g}x faster; "
                                                            f"FFT error {fft_err:.1e}*|N_1|"),
     ]
@@ -112,7 +115,8 @@ def bench_mp(dps=50, count=200) -> tuple[str, str]:
 
     ns = list(range(1, 2 * count, 2))
     t = _best(lambda: coefficients("0.68", 1, 1, ns, 100, dps=dps), repeat=3)
-    return f"mpmath coefficients at {dps} digits", f"{t / count * 1e6:.0f} us per (a_n, b_n) = {2 * count / t:.0f} coefficients/s"
+    return (f"mpmath coefficients at {dps} digits",
+            f"{t / count * 1e6:.0f} us per (a_n, b_n) = {2 * count / t:.0f} coefficients/s")
 
 
 def bench_gamma(dps=1000) -> tuple[str, str]:

@@ -20,7 +20,6 @@
 import tempfile
 from pathlib import Path
 
-
 from higsym import FractionalHIGS, GeneralizedHIGS, plots
 from higsym.tables import harmonic_table
 

@@ -23,7 +23,7 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 
-from higsym import FractionalHIGS, HIGS
+from higsym import HIGS, FractionalHIGS
 from higsym.loop import Loop, circle_criterion, hosidf_frd
 
 s = ct.tf("s")
@@ -41,7 +41,8 @@ for a, loop in loops.items():
         res = loop.step(t_end=40.0, variant=variant)
         ax.plot(res.t, res.y, ls=ls, label=rf"$\alpha = {a}$, {variant}")
         m = res.metrics()
-        print(f"alpha={a} {variant:>10}: overshoot {m['overshoot_pct']:6.2f} %, settling {m['settling_time_s']:6.2f} s, "
+        print(f"alpha={a} {variant:>10}: overshoot {m['overshoot_pct']:6.2f} %, "
+              f"settling {m['settling_time_s']:6.2f} s, "
               f"converged {res.convergence['converged']} at step {res.convergence['step']:.2e} s")
 ax.set_xlabel(r"$t$ (s)")
 ax.set_ylabel(r"$y$")

@@ -5,9 +5,17 @@ import numpy as np
 import pytest
 
 from higsym import FractionalHIGS
-from higsym.architectures import (GeneralizedHIGS, ParallelHIGS, alpha_for_phase, beta_for_phase,
-                                  complementary_filter, cutoff_omega_h, phase_range, simulated_harmonics,
-                                  third_harmonic_curves)
+from higsym.architectures import (
+    GeneralizedHIGS,
+    ParallelHIGS,
+    alpha_for_phase,
+    beta_for_phase,
+    complementary_filter,
+    cutoff_omega_h,
+    phase_range,
+    simulated_harmonics,
+    third_harmonic_curves,
+)
 from higsym.symbolic import architectures as sa
 from higsym.symbolic.symbols import alpha, k_h, omega_cf
 

@@ -13,7 +13,7 @@ from higsym import errata, paper
 from higsym.symbolic import harmonics as sh
 from higsym.symbolic import switching as ss
 from higsym.symbolic.latex import read
-from higsym.symbolic.symbols import alpha, e_hat, gamma, k_h
+from higsym.symbolic.symbols import e_hat, gamma, k_h
 
 TOL = mpmath.mpf("1e-25")
 

@@ -4,11 +4,9 @@ import mpmath
 import numpy as np
 import pytest
 from hypothesis import given, settings
-
-from higsym import FractionalHIGS, coefficients, describing_function, hosidf
-from higsym import quadrature
-
 from strategies import params
+
+from higsym import FractionalHIGS, coefficients, describing_function, hosidf, quadrature
 
 ODD_TO_101 = list(range(1, 102, 2))
 

@@ -37,7 +37,8 @@ def test_tables_hold_the_expected_values(out):
     rows = [r for r in csv.DictReader(ln for ln in open(out / "describing_function.csv") if not ln.startswith("#"))
             if float(r["alpha"]) == 1.0]
     assert abs(float(rows[-1]["phase_deg"]) + 38.15) < 0.1  # omega = 1e3
-    tuning = {r["alpha"]: r for r in csv.DictReader(ln for ln in open(out / "cutoff_tuning.csv") if not ln.startswith("#"))}
+    lines = (ln for ln in open(out / "cutoff_tuning.csv") if not ln.startswith("#"))
+    tuning = {r["alpha"]: r for r in csv.DictReader(lines)}
     assert f"{float(tuning['0.4']['omega_h']):.3f}" == tuning["0.4"]["paper"] == "0.716"
     last = open(out / "harmonics_to_10001.csv").read().strip().splitlines()[-1]
     assert last.startswith("10001,")

@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from higsym import FractionalHIGS, simulate, simulated_harmonics
-from higsym.timedomain.operators import spectral_derivative
 from higsym.timedomain.events import INTEGRATOR, LOWER_GAIN, UPPER_GAIN
+from higsym.timedomain.operators import spectral_derivative
 
 GRID = [(a, w, wh, kh) for a in (0.05, 0.2, 0.5, 0.8, 1.0) for w in (1e-3, 1e-1, 1.0, 10.0, 1e3)
         for wh, kh in ((1.0, 1.0), (3.0, 0.5))]

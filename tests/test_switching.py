@@ -7,11 +7,10 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from strategies import params
 
 from higsym import FractionalHIGS, regime, regime_boundary_frequency, switching_angle
 from higsym.switching import switching_angle_by_root_finding
-
-from strategies import params
 
 
 @pytest.mark.parametrize("dps", [15, 40, 200, 1000])
@@ -61,7 +60,8 @@ def test_regime_boundary_gamma_to_zero_without_nan():
 @pytest.mark.parametrize("alpha", [1e-9, 1e-6])
 def test_alpha_to_zero(alpha):
     # k_h > omega_h: gamma -> pi (integrator regime at alpha = 0); omega_h > k_h: gain
-    assert switching_angle(alpha, 1, 2, 10.0) == pytest.approx(float(switching_angle(alpha, 1, 2, 10, dps=30)), rel=1e-15)
+    ref = float(switching_angle(alpha, 1, 2, 10, dps=30))
+    assert switching_angle(alpha, 1, 2, 10.0) == pytest.approx(ref, rel=1e-15)
     assert switching_angle(alpha, 1, 2, 10.0) > 3.14
     assert switching_angle(alpha, 2, 1, 10.0) == 0
     assert regime(0.0, 1, 2, 10.0) == "integrator" and switching_angle(0.0, 1, 2, 10.0) == pytest.approx(math.pi)

@@ -45,7 +45,8 @@ def test_many_frequencies_add_an_omega_column_and_even_rows():
     t = harmonic_table(M, [10.0, 100.0], 4, even=True)
     head, rows = _data_rows(t.to_csv())
     assert head == "omega," + ",".join(COLUMNS)
-    assert [(float(r[0]), int(r[1])) for r in rows] == [(10.0, n) for n in (1, 2, 3, 4)] + [(100.0, n) for n in (1, 2, 3, 4)]
+    expected = [(10.0, n) for n in (1, 2, 3, 4)] + [(100.0, n) for n in (1, 2, 3, 4)]
+    assert [(float(r[0]), int(r[1])) for r in rows] == expected
     assert all(float(r[2]) == 0 and float(r[3]) == 0 for r in rows if int(r[1]) % 2 == 0)
 
 

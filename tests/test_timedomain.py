@@ -60,8 +60,11 @@ def test_variants_differ_in_the_gain_regime_witness():
     assert INTEGRATOR in set(np.unique(proj.simulation.mode))
 
 
-@pytest.mark.parametrize("alpha,omega,omega_h,k_h", [(0.2, 1e3, 1.0, 1.0), (0.5, 10.0, 1.0, 1.0), (0.8, 1.0, 1.0, 1.0),
-                                                     (0.8, 10.0, 3.0, 0.5), (1.0, 0.1, 1.0, 1.0), (0.05, 1.0, 1.0, 1.0)])
+SWITCHING = [(0.2, 1e3, 1.0, 1.0), (0.5, 10.0, 1.0, 1.0), (0.8, 1.0, 1.0, 1.0), (0.8, 10.0, 3.0, 0.5),
+             (1.0, 0.1, 1.0, 1.0), (0.05, 1.0, 1.0, 1.0)]
+
+
+@pytest.mark.parametrize("alpha,omega,omega_h,k_h", SWITCHING)
 def test_variants_agree_in_the_switching_regime(alpha, omega, omega_h, k_h):
     m = FractionalHIGS(alpha, omega_h, k_h)
     assert m.regime(omega) == "integrator-gain"

@@ -154,5 +154,6 @@ def finite_or_raise(what: str, arr: np.ndarray) -> np.ndarray:
 
 __all__ = [
     "as_float_array", "check_positive", "check_alpha", "check_fraction", "check_positive_scalar",
-    "check_harmonic", "check_dps", "check_model", "model_to_mpf", "to_mpf", "to_mpf_array", "guard_positive_mp", "finite_or_raise",
+    "check_harmonic", "check_dps", "check_model", "model_to_mpf", "to_mpf", "to_mpf_array", "guard_positive_mp",
+    "finite_or_raise",
 ]

@@ -63,7 +63,9 @@ def complementary_filter(alpha: Any, omega_r: Any, omega: Any, dps: int | None =
         return (1 + 1j * w / float(omega_r)) ** -(1 - float(alpha))
     with mpmath.workdps(dps):
         a, wr = _params.to_mpf("alpha", alpha), _params.to_mpf("omega_r", omega_r)
-        f = lambda x: mpmath.power(1 + 1j * _params.to_mpf("omega", x) / wr, -(1 - a))
+        def f(x):
+            return mpmath.power(1 + 1j * _params.to_mpf("omega", x) / wr, -(1 - a))
+
         return f(omega) if np.ndim(omega) == 0 else np.vectorize(f, otypes=[object])(omega)
 
 
@@ -121,8 +123,10 @@ class GeneralizedHIGS:
         N = self.fr.hosidf(n, omega, dps=dps)
         if dps is None:
             return N * complementary_filter(self.alpha, self.omega_r, np.multiply(n, omega))
-        C = lambda k, w: complementary_filter(self.alpha, self.omega_r, k * w, mpmath.mp.dps)
-        return _combine_mp(n, omega, N, dps, lambda k, w, Nk: Nk * C(k, w))
+        def times_filter(k, w, Nk):
+            return Nk * complementary_filter(self.alpha, self.omega_r, k * w, mpmath.mp.dps)
+
+        return _combine_mp(n, omega, N, dps, times_filter)
 
     def describing_function(self, omega: Any, dps: int | None = None):
         """``N_1^a``: eq. ``Df`` of the fractional-order HIGS times ``C(j*omega)`` (Fig. ``fig.FrHIGS Imp``)."""
@@ -151,9 +155,11 @@ class ParallelHIGS:
             beta = float(self.beta)
             lp = low_pass(self.omega_r, omega)
             return beta * N + (1 - beta) * np.where(np.asarray(n) == 1, lp, 0)
-        beta = lambda: _params.to_mpf("beta", self.beta)
-        lp = lambda w: low_pass(self.omega_r, w, mpmath.mp.dps)
-        return _combine_mp(n, omega, N, dps, lambda k, w, Nk: beta() * Nk + (1 - beta()) * (lp(w) if k == 1 else 0))
+        def combine(k, w, Nk):
+            beta = _params.to_mpf("beta", self.beta)
+            return beta * Nk + (1 - beta) * (low_pass(self.omega_r, w, mpmath.mp.dps) if k == 1 else 0)
+
+        return _combine_mp(n, omega, N, dps, combine)
 
     def describing_function(self, omega: Any, dps: int | None = None):
         """``N_1^b``."""

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from . import _params
-from .loop import rise_time, settling_time
+from .loop import relative_change, rise_time, settling_time
 
 OMEGA_C = 200 * math.pi
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
@@ -103,7 +103,8 @@ class StepResponse:
         return float(np.max(np.abs(self.control)))
 
     def metrics(self) -> dict:
-        return {"alpha": self.alpha, "variant": self.variant, "overshoot_pct": self.overshoot, "rise_time_s": self.rise_time,
+        return {"alpha": self.alpha, "variant": self.variant, "overshoot_pct": self.overshoot,
+                "rise_time_s": self.rise_time,
                 "settling_time_s": self.settling_time, "peak_control": self.peak_control}
 
 
@@ -166,7 +167,7 @@ def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.0
     """Relative change of overshoot and settling time when the step is halved."""
     r1 = step_response(alpha, t_end, step, variant=variant, memory=memory)
     r2 = step_response(alpha, t_end, step / 2, variant=variant, memory=memory)
-    rel = lambda x1, x2: abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else abs(x1 - x2)
+    rel = relative_change
     return {"alpha": float(alpha), "step": step, "variant": variant,
             "overshoot_change": rel(r1.overshoot, r2.overshoot),
             "settling_time_change": rel(r1.settling_time, r2.settling_time)}
@@ -208,11 +209,7 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     """
     wf = None if omega_f is None else float(omega_f)
     h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
-    def rel(x1, x2):
-        if x1 == x2:  # including both inf (not settled within t_end at either step)
-            return 0.0
-        return abs(x1 - x2) / abs(x2) if x2 not in (0, math.inf) else math.inf
-
+    rel = relative_change  # 0 where both settling times are inf (not settled within t_end at either step)
     coarse = step_response(alpha, t_end, h, params, variant=variant, omega_f=wf)
     for k in range(refinements + 1):
         fine = step_response(alpha, t_end, h / 2, params, variant=variant, omega_f=wf)

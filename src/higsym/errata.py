@@ -21,13 +21,13 @@ import sympy as sp
 from . import paper
 from .harmonics import coefficients, describing_function
 from .model import FractionalHIGS
-from .timedomain.simulator import UPPER_GAIN, simulate, simulated_harmonics
 from .switching import regime_boundary_frequency, switching_angle
 from .symbolic import harmonics as sh
 from .symbolic import model as sm
 from .symbolic import switching as ss
 from .symbolic.latex import read
 from .symbolic.symbols import alpha, e_hat, gamma, k_h, omega, omega_h, tau
+from .timedomain.simulator import UPPER_GAIN, simulate, simulated_harmonics
 
 DPS = 30
 FORMATS = ("text", "json", "markdown")
@@ -92,11 +92,11 @@ def agrees(printed: sp.Expr, derived: sp.Expr, symbolic: bool = False) -> bool:
 # -- corrected forms (LaTeX, read with the same reader as the printed ones) -------------------
 
 CORRECTED = {
-    "a1b1": r"""\frac{\omega_h\hat{e}}{2\pi\omega^{\alpha}}\bigg[\cos(\frac{\pi \alpha}{2})-\cos(2\gamma-\frac{\pi \alpha}{2})-2\gamma \sin(\frac{\pi \alpha}{2})+2\cos(\gamma-\frac{\pi \alpha}{2})-2\cos(\gamma+\frac{\pi \alpha}{2})\bigg]+\frac{k_h\hat{e}}{2\pi}[\cos(2\gamma) -1]""",
-    "a1b1/b_1": r"""\frac{\omega_h\hat{e}}{2\pi\omega^{\alpha}}\bigg[2\gamma \cos(\frac{\pi \alpha}{2})-\sin(2\gamma -\frac{\pi \alpha}{2})+3\sin(\frac{\pi \alpha}{2})-2\sin(\gamma + \frac{\pi \alpha}{2})+2\sin(\gamma-\frac{\pi \alpha}{2})\bigg]+\frac{k_h\hat{e}}{2\pi}[2\pi - 2\gamma+\sin(2\gamma)]""",
-    "HDF": r"""\frac{\omega_h}{j\omega}(\frac{\gamma}{\pi}+j\frac{e^{-2j\gamma}-1}{2\pi}-4j\frac{e^{-j\gamma}-1}{2\pi})+k_h(\frac{\pi-\gamma}{\pi}+j\frac{e^{-2j\gamma}-1}{2\pi})""",
-    "eq:anbn": r"a_n=\frac{2}{T}\int_{0}^{T}u(t)\cos(n\omega t) \mathrm{d}t, \quad b_n=\frac{2}{T}\int_{0}^{T}u(t)\sin(n\omega t) \mathrm{d}t",
-    "eq:gamma": r"\gamma = \begin{cases} 2\arctan\left(\frac{\frac{k_h\omega^\alpha}{\omega_h}-\cos(\frac{\pi\alpha}{2})}{\sin(\frac{\pi\alpha}{2})}\right), & k_h\omega^\alpha > \omega_h\cos(\frac{\pi\alpha}{2}),\\ 0 \ (u = k_h e,\ \text{gain mode throughout}), & \text{otherwise} \end{cases}",
+    "a1b1": r"""\frac{\omega_h\hat{e}}{2\pi\omega^{\alpha}}\bigg[\cos(\frac{\pi \alpha}{2})-\cos(2\gamma-\frac{\pi \alpha}{2})-2\gamma \sin(\frac{\pi \alpha}{2})+2\cos(\gamma-\frac{\pi \alpha}{2})-2\cos(\gamma+\frac{\pi \alpha}{2})\bigg]+\frac{k_h\hat{e}}{2\pi}[\cos(2\gamma) -1]""",  # noqa: E501 (LaTeX kept whole)
+    "a1b1/b_1": r"""\frac{\omega_h\hat{e}}{2\pi\omega^{\alpha}}\bigg[2\gamma \cos(\frac{\pi \alpha}{2})-\sin(2\gamma -\frac{\pi \alpha}{2})+3\sin(\frac{\pi \alpha}{2})-2\sin(\gamma + \frac{\pi \alpha}{2})+2\sin(\gamma-\frac{\pi \alpha}{2})\bigg]+\frac{k_h\hat{e}}{2\pi}[2\pi - 2\gamma+\sin(2\gamma)]""",  # noqa: E501 (LaTeX kept whole)
+    "HDF": r"""\frac{\omega_h}{j\omega}(\frac{\gamma}{\pi}+j\frac{e^{-2j\gamma}-1}{2\pi}-4j\frac{e^{-j\gamma}-1}{2\pi})+k_h(\frac{\pi-\gamma}{\pi}+j\frac{e^{-2j\gamma}-1}{2\pi})""",  # noqa: E501 (LaTeX kept whole)
+    "eq:anbn": r"a_n=\frac{2}{T}\int_{0}^{T}u(t)\cos(n\omega t) \mathrm{d}t, \quad b_n=\frac{2}{T}\int_{0}^{T}u(t)\sin(n\omega t) \mathrm{d}t",  # noqa: E501 (LaTeX kept whole)
+    "eq:gamma": r"\gamma = \begin{cases} 2\arctan\left(\frac{\frac{k_h\omega^\alpha}{\omega_h}-\cos(\frac{\pi\alpha}{2})}{\sin(\frac{\pi\alpha}{2})}\right), & k_h\omega^\alpha > \omega_h\cos(\frac{\pi\alpha}{2}),\\ 0 \ (u = k_h e,\ \text{gain mode throughout}), & \text{otherwise} \end{cases}",  # noqa: E501 (LaTeX kept whole)
 }
 
 
@@ -215,7 +215,8 @@ def agreements() -> dict[str, bool]:
     """The printed equations that match the derivation (the ones that are not errata)."""
     u_pieces = sm.steady_state_output().args
     res = {
-        "eq:gamma calc": agrees(paper.equation("eq:gamma calc", "lhs").expr - paper.equation("eq:gamma calc", "rhs").expr,
+        "eq:gamma calc": agrees(paper.equation("eq:gamma calc", "lhs").expr
+                                - paper.equation("eq:gamma calc", "rhs").expr,
                                 ss.switching_equation().lhs - ss.switching_equation().rhs, symbolic=True),
         "eq.Fr HIGS TD": all(agrees(paper.equations("eq.Fr HIGS TD")[i].expr, u_pieces[i][0], symbolic=True)
                              for i in range(3)),
@@ -224,7 +225,8 @@ def agreements() -> dict[str, bool]:
         "eq:gamma (where k_h omega^alpha > omega_h cos(pi alpha/2))": agrees(
             sp.tan(paper.equation("eq:gamma", "gamma").expr / 2), sp.tan(ss.gamma_closed_form() / 2)),
         "Df": paper.equation("Df", "D(omega, e_hat)").expr == (sp.Symbol("b_1") + sp.I * sp.Symbol("a_1")) / e_hat,
-        "Fourier (a_0/2 convention, as docs/conventions.md)": paper.equation("Fourier", "a_0 term").expr == sp.Symbol("a_0") / 2,
+        "Fourier (a_0/2 convention, as docs/conventions.md)":
+            paper.equation("Fourier", "a_0 term").expr == sp.Symbol("a_0") / 2,
     }
     return res
 
@@ -237,7 +239,8 @@ def check_claims() -> list[Claim]:
     df_printed = ((b1 + sp.I * a1) / e_hat).subs(e_hat, 1)
     hdf = paper.equation("HDF", "D(j omega)").expr
     diff = max_difference(df_printed, hdf)
-    diff_fixed = max_difference(read(CORRECTED["a1b1/b_1"]).subs(alpha, 1) + sp.I * read(CORRECTED["a1b1"]).subs(alpha, 1),
+    diff_fixed = max_difference(read(CORRECTED["a1b1/b_1"]).subs(alpha, 1)
+                                + sp.I * read(CORRECTED["a1b1"]).subs(alpha, 1),
                                 read(CORRECTED["HDF"]))
     claims.append(Claim("substituting alpha = 1 in a1b1 gives the describing function HDF",
                         "equal", f"printed forms differ by up to {_fmt(diff)} (relative); corrected forms differ by "

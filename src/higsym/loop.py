@@ -232,6 +232,13 @@ class LoopResponse:
         return axes
 
 
+def relative_change(a: float, b: float) -> float:
+    """``|a - b|/|b|``: 0 where both are equal (both inf or both NaN too), inf where ``b`` is 0 or not finite."""
+    if a == b or (math.isnan(a) and math.isnan(b)):
+        return 0.0
+    return abs(a - b) / abs(b) if b and math.isfinite(b) else math.inf
+
+
 def _crossing(t, y, level):
     i = int(np.argmax(y >= level))
     if y[i] < level:
@@ -510,16 +517,11 @@ class Loop:
             t = np.arange(count) * hh
             return self.simulate(t, **make_signals(t), **options)
 
-        def rel(a, b):
-            if math.isnan(a) and math.isnan(b) or a == b:
-                return 0.0
-            return abs(a - b) / abs(b) if b and math.isfinite(b) else math.inf
-
         coarse = run(h)
         for k in range(refinements + 1):
             fine = run(h / 2)
             m1, m2 = coarse.metrics(), fine.metrics()
-            change = {key: rel(m1[key], m2[key]) for key in m1}
+            change = {key: relative_change(m1[key], m2[key]) for key in m1}
             converged = all(c <= tol for c in change.values())
             if converged or k == refinements:
                 break
@@ -541,7 +543,7 @@ class Loop:
 
     def sine(self, omega: float, t_end: float, amplitude: float = 1.0, source: str = "r", step: float | None = None,
              tol: float = 1e-3, **options) -> LoopResponse:
-        """The response to ``amplitude*sin(omega*t)`` in ``r`` or ``d`` (``source``), the step chosen as in :meth:`step`."""
+        """The response to ``amplitude*sin(omega*t)`` in ``r`` or ``d`` (``source``); the step as in :meth:`step`."""
         w = _params.check_positive_scalar("omega", omega)
         if source not in ("r", "d"):
             raise ValueError(f"source must be 'r' or 'd'; got {source!r}")
@@ -677,4 +679,4 @@ def pid_loop(alpha: Any, omega_f: float | None = None, omega_c: float = 200 * ma
 
 
 __all__ = ["Loop", "LoopResponse", "CircleCriterion", "circle_criterion", "hosidf_frd", "pid_loop", "HOLDS",
-           "rise_time", "settling_time"]
+           "relative_change", "rise_time", "settling_time"]

@@ -63,7 +63,8 @@ def execute_notebooks(outdir: Path, source: Path = NOTEBOOKS, timeout: int = 600
     for path in sorted(source.glob("[0-9][0-9]_*.py")):
         nb = jupytext.read(path)
         nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-        NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(source)}}).execute()
+        NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                       resources={"metadata": {"path": str(source)}}).execute()
         atomic_write(outdir / f"{path.stem}.ipynb", nbformat.writes(nb))
         written.append(f"{path.stem}.ipynb")
         if progress:
@@ -129,8 +130,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
         return ["harmonics_alpha0.68_omega100.csv", "harmonics_alpha0.68_omega100.tex", "harmonics_to_10001.csv"]
 
     def architecture_tables():
-        from .architectures import (GeneralizedHIGS, ParallelHIGS, alpha_for_phase, beta_for_phase,
-                                    cutoff_omega_h)
+        from .architectures import GeneralizedHIGS, ParallelHIGS, alpha_for_phase, beta_for_phase, cutoff_omega_h
 
         names = _write_table(outdir, "cutoff_tuning", ("alpha", "omega_h", "paper"),
                              [(a, cutoff_omega_h(a), p) for a, p in zip(ALPHAS, ("-", "0.874", "0.794", "0.716",
@@ -176,7 +176,8 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
         from .verification import verify
 
         report = verify(fail_fast=False)
-        atomic_write(outdir / "verification.md", "# Verification of the generated code\n\n```\n" + report.table() + "```\n")
+        atomic_write(outdir / "verification.md",
+                     "# Verification of the generated code\n\n```\n" + report.table() + "```\n")
         atomic_write(outdir / "verification.json", report.to_json())
         return ["verification.md", "verification.json"]
 

@@ -22,7 +22,7 @@ import sympy as sp
 from sympy.simplify.fu import TR8
 
 from .model import gain_output, integrator_minus_gain, steady_state_output
-from .symbols import K, P, Q, alpha, e_hat, gamma, k_h, m, n, omega, omega_h, phi, tau
+from .symbols import K, P, Q, alpha, e_hat, gamma, k_h, n, omega, omega_h, phi, tau
 
 #: elementary integrals over ``[0, gamma]``: ``sigma(k) = sin(k*gamma)/k``, ``kappa(k) = (1 - cos(k*gamma))/k``
 sigma = sp.Function("sigma")
@@ -158,7 +158,8 @@ def harmonics_vanish_for_even_n() -> sp.Expr:
 
 
 __all__ = [
-    "sigma", "kappa", "K_n", "Q_n", "coefficients_direct", "coefficients_normalized", "coefficients_reduced", "evaluate_basis", "hosidf",
+    "sigma", "kappa", "K_n", "Q_n", "coefficients_direct", "coefficients_normalized", "coefficients_reduced",
+    "evaluate_basis", "hosidf",
     "describing_function_alpha1", "hdf_corrected", "harmonics_vanish_for_even_n", "P", "omega", "phi",
     "gain_output",
 ]

@@ -168,7 +168,8 @@ class Interval:
         x = tau / self.h
         x2 = x * x
         x3 = x2 * x
-        return (2 * x3 - 3 * x2 + 1) * p0 + (x3 - 2 * x2 + x) * self.h * m0 + (3 * x2 - 2 * x3) * p1 + (x3 - x2) * self.h * m1
+        return ((2 * x3 - 3 * x2 + 1) * p0 + (x3 - 2 * x2 + x) * self.h * m0
+                + (3 * x2 - 2 * x3) * p1 + (x3 - x2) * self.h * m1)
 
     def _slope(self, p0, p1, m0, m1, tau):
         x = tau / self.h
@@ -256,7 +257,7 @@ def advance(mode: int, u: float, iv: Interval, k_h: float, paper: bool,
     ``events`` as ``(time, new mode)``. ``fallback`` is ``True`` when the interval needed more
     than :data:`MAX_SUB_EVENTS` events and its end was taken by the catch-up rule.
     """
-    h, e1 = iv.h, iv.e1
+    e1 = iv.e1
     s1 = _sign(e1, tol_e)
     s0 = _sign(iv.e0, tol_e)
     # the quiet interval: no zero crossing and the mode's condition holds at both ends
@@ -415,4 +416,5 @@ def region(e: float, edot: float, u: float, D: float, omega_h: float, k_h: float
 
 __all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "advance",
            "causal_terms", "terms_at_end",
-           "check_variant", "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "region", "upper_stay"]
+           "check_variant", "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "region",
+           "upper_stay"]

@@ -19,7 +19,8 @@ def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray
     """``(1 + s/omega_r)**-order`` applied causally to samples ``x(t0 + j*h)`` (at rest before ``t0``).
 
     ``y_j = int_0^{t_j - t_0} g(t) x(t_j - t) dt`` with ``x`` linear between samples: with the
-    moments of :func:`product_weights` (``g`` times ``omega_r**order``), ``y_j = sum_k x_{j-k}*(A_k - B_k) + x_{j-k-1}*B_k``
+    moments of :func:`product_weights` (``g`` times ``omega_r**order``),
+    ``y_j = sum_k x_{j-k}*(A_k - B_k) + x_{j-k-1}*B_k``
     (``k < j``), applied at once by FFT convolution. ``order = 0`` is the identity, ``order = 1``
     the first-order low-pass filter ``1/(1 + s/omega_r)``.
     """

@@ -51,7 +51,8 @@ def check_samples(t, x, name: str = "e") -> tuple[np.ndarray, np.ndarray, float]
     if not np.all(np.isfinite(t)):
         raise ValueError("t must be finite; got non-finite samples")
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} must be finite; got non-finite samples at index {int(np.flatnonzero(~np.isfinite(x))[0])}")
+        first = int(np.flatnonzero(~np.isfinite(x))[0])
+        raise ValueError(f"{name} must be finite; got non-finite samples at index {first}")
     dt = np.diff(t)
     if not np.all(dt > 0):
         raise ValueError("t must be strictly increasing")
@@ -231,7 +232,10 @@ def product_weights(order: float, decay: float, h: float, count: int, nodes: int
 
 
 def hat_weights(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Convolution weights ``c_m = A_m - B_m + B_{m-1}`` of the product rule (``y_j = sum_m c_m x_{j-m} - x_0*(A_j - B_j)``)."""
+    """Convolution weights ``c_m = A_m - B_m + B_{m-1}`` of the product rule.
+
+    With them ``y_j = sum_m c_m x_{j-m} - x_0*(A_j - B_j)``.
+    """
     c = A - B
     c[1:] += B[:-1]
     return c

@@ -30,8 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .events import (INTEGRATOR, LOWER_GAIN, UPPER_GAIN, Interval, advance, check_variant, initial_mode,
-                     initial_output)
+from .events import INTEGRATOR, LOWER_GAIN, UPPER_GAIN, Interval, advance, check_variant, initial_mode, initial_output
 from .operators import PeriodicSignal, causal_integral_and_rate, check_samples
 
 METHODS = ("periodic", "causal")

@@ -17,8 +17,17 @@ import math
 
 import numpy as np
 
-from .events import (INTEGRATOR, Interval, advance, causal_terms, check_variant, graze_tolerance, initial_mode,
-                     initial_output, terms_at_end)
+from .events import (
+    INTEGRATOR,
+    Interval,
+    advance,
+    causal_terms,
+    check_variant,
+    graze_tolerance,
+    initial_mode,
+    initial_output,
+    terms_at_end,
+)
 from .memory import make_memory
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U, check_element
 
