@@ -37,9 +37,9 @@ import numpy as np
 
 from . import _params
 from .loop import relative_change, rise_time, settling_time
+from .model import ALPHAS
 
 OMEGA_C = 200 * math.pi
-ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
 #: the converged step (see ``benchmarks/run.py`` and tests/test_closedloop.py for the study)
 DEFAULT_STEP = 2e-6
 

@@ -78,9 +78,13 @@ class FractionalHIGS:
         return harmonics.describing_function(*self.params, omega, dps=dps)
 
 
+#: the orders alpha of the paper's figures, tables and PID example (Sections III and IV)
+ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
+
+
 def HIGS(omega_h: Any = 1.0, k_h: Any = 1.0) -> FractionalHIGS:
     """The integer-order HIGS of eq. ``eq.HIGSSS``: :class:`FractionalHIGS` with ``alpha = 1``."""
     return FractionalHIGS(1, omega_h, k_h)
 
 
-__all__ = ["FractionalHIGS", "HIGS"]
+__all__ = ["ALPHAS", "FractionalHIGS", "HIGS"]

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
+from .model import ALPHAS
 
 
 def _plt():
@@ -244,11 +244,10 @@ def fig_third(omega: float = 100.0):
 
 def fig_vary_alpha(responses=None):
     """Fig. ``fig.VaryAlpha``: step responses of the PID example for the paper's alphas, one panel per variant."""
-    from .closedloop import ALPHAS as CL_ALPHAS
     from .closedloop import step_response
 
     plt = _plt()
-    responses = responses or [step_response(a, variant=v) for v in ("paper", "projection") for a in CL_ALPHAS]
+    responses = responses or [step_response(a, variant=v) for v in ("paper", "projection") for a in ALPHAS]
     variants = list(dict.fromkeys(r.variant for r in responses))
     fig, axes = plt.subplots(1, len(variants), figsize=(6.4 * len(variants) ** 0.75, 3.8), sharey=True, squeeze=False)
     for ax, variant in zip(axes[0], variants):

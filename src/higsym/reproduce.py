@@ -26,10 +26,9 @@ from typing import Callable
 import numpy as np
 
 from ._io import atomic_write
-from .model import FractionalHIGS
+from .model import ALPHAS, FractionalHIGS
 from .tables import harmonic_table, simple_table
 
-ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 
 
@@ -193,15 +192,14 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
             return []
         return execute_notebooks(outdir, progress=progress)
 
-    from .closedloop import ALPHAS as CL_ALPHAS
     from .closedloop import step_response
 
     run("describing-function table", df_table)
     run("harmonic tables", harmonic_tables)
     run("architecture tables", architecture_tables)
     t0 = time.perf_counter()
-    responses = [step_response(a, variant=v) for v in ("paper", "projection") for a in CL_ALPHAS]
-    progress(f"PID step responses for alpha in {CL_ALPHAS}, both variants ({time.perf_counter() - t0:.1f} s)")
+    responses = [step_response(a, variant=v) for v in ("paper", "projection") for a in ALPHAS]
+    progress(f"PID step responses for alpha in {ALPHAS}, both variants ({time.perf_counter() - t0:.1f} s)")
     run(f"PID metrics, PD poles {['ideal' if f is None else f'{f:g} omega_t' for f in pd_poles]}", pid_table)
     run("figures", figures)
     run("errata", errata_report)
