@@ -119,6 +119,11 @@ def test_frd_interoperability():
     assert np.allclose(np.squeeze(L.frdata), np.squeeze(N.frdata) * np.squeeze(P.frdata))
     N3 = hosidf_frd(GeneralizedHIGS(0.6), w, n=3)
     assert N3.ninputs == 1
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ct.bode_plot([N, N3])  # python-control's plots take them
+    ct.nyquist_plot(L)
     loop = Loop(1 / (s * (s + 1)), 2.0, pre=1.0)
     Ldf = loop.loop_gain_df(w)
     np.testing.assert_allclose(np.squeeze(Ldf.frdata), np.squeeze(ct.frd(2 / (s * (s + 1)), w).frdata))

@@ -400,13 +400,13 @@ class Loop:
             self.element.describing_function(w), dtype=complex)
         L = _evaluate(self.plant, s) * (_evaluate(self.post, s) * N1 + _evaluate(self.parallel, s)) * _evaluate(
             self.pre, s)
-        return ct.frd(L, w)
+        return ct.frd(L, w, name="L_DF")
 
     def sensitivity_df(self, omega: Any):
         """The pseudo-sensitivity ``1/(1 + L_DF(j*omega))`` as a ``control.FrequencyResponseData``."""
         ct = _control()
         L = self.loop_gain_df(omega)
-        return ct.frd(1 / (1 + np.squeeze(L.frdata)), L.omega)
+        return ct.frd(1 / (1 + np.squeeze(L.frdata)), L.omega, name="S_DF")
 
     def linear_system_seen_by_element(self):
         """``G`` with ``v = -G*w`` when ``r = d = n = 0``: the loop seen from the element, as ``control.StateSpace``."""
@@ -655,7 +655,8 @@ def hosidf_frd(element, omega: Any, n: int = 1):
     _element_kind(element)
     if not hasattr(element, "hosidf"):
         raise TypeError("hosidf_frd needs a FractionalHIGS, GeneralizedHIGS or ParallelHIGS")
-    return ct.frd(np.asarray(element.hosidf(n, w), dtype=complex), w)
+    name = f"N_{n} of {type(element).__name__}"  # python-control names may not hold '.'
+    return ct.frd(np.asarray(element.hosidf(n, w), dtype=complex), w, name=name)
 
 
 # --- the paper's loop ----------------------------------------------------------------------------

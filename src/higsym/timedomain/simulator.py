@@ -206,6 +206,15 @@ def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: 
     -------
     Simulation
 
+    Notes
+    -----
+    Any finite, uniformly sampled input runs: mode ends and zero crossings of ``e`` are located
+    inside their interval, a departure from a face below the tolerance (for ``"causal"``, below
+    the input's interpolation error) is a slide along it, not a toggle, an interval with more
+    than :data:`~higsym.timedomain.events.MAX_SUB_EVENTS` events ends by the catch-up rule
+    (counted in ``fallbacks``), and the output is clipped to the sector at every sample; see
+    :mod:`higsym.timedomain.events` for each case.
+
     Raises
     ------
     TypeError
