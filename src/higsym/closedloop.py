@@ -12,14 +12,17 @@ Arranged as eq. ``divid`` and the text say, lead, HIGS, lag::
 linear alpha = 0 the order is immaterial). ``omega_c = 200*pi``, ``K_p = omega_c**2/1.8``,
 ``omega_d = omega_c/1.8``, ``omega_t = 1.8*omega_c``, ``omega_i = omega_c/10``.
 
-The PD is the ideal one of eq. ``Cpid``, not a proper approximation: since ``e = r - y``
+By default the PD is the ideal one of eq. ``Cpid`` (``omega_f=None``): since ``e = r - y``
 and the plant's velocity is a state, ``v = e + de/dt/omega_d = 1 - y - (dy/dt)/omega_d`` for
 ``t > 0`` exactly, and the impulse ``delta(t)/omega_d`` that the unit step puts into ``v`` is
 taken analytically: into the lag it gives ``u(0+) = K_p*omega_t/omega_d``; into ``H`` it
 gives, through the fractional integral of the integrator mode, the term
-``t**(alpha-1)/(Gamma(alpha)*omega_d)`` of ``I^alpha v`` (alpha < 1: it drives the HIGS into
-the lower gain mode ``u_H = 0`` until the step's own rate takes over; alpha = 1: a jump of
-``omega_h/omega_d`` of the integrator state; alpha = 0: ``H`` is the gain 1 and passes it).
+``t**(alpha-1)/(Gamma(alpha)*omega_d)`` of ``I^alpha v``, which drives the output onto the
+upper face and then falls at an unbounded rate (alpha < 1: the ``"paper"`` variant stays on
+``u_H = k_h*v`` while ``D^{1-alpha}(v)*v < 0``, the ``"projection"`` variant drops to ``u_H = 0``;
+alpha = 1: a jump of ``omega_h/omega_d`` of the integrator state; alpha = 0: ``H`` is the gain
+1 and passes it). A number ``omega_f`` gives the proper PD ``(1 + s/omega_d)/(1 + s/omega_f)``;
+proper PDs with realistic poles do not approach the ideal-PD results (:func:`pd_pole_study`).
 
 The loop is :func:`higsym.loop.pid_loop` (a :class:`higsym.loop.Loop`), simulated with the
 element of :mod:`higsym.timedomain` in either variant (``variant="paper"``, the regions as

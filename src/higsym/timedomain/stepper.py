@@ -59,7 +59,9 @@ class Stepper:
         ``"projection"`` variant falls to the lower face at once; the term enters every
         interval exactly (a closed-form term of :class:`~higsym.timedomain.events.Interval`). For ``alpha = 1``
         it is a jump ``omega_h*c`` of the integrator. ``alpha = 0`` is refused: that element
-        passes an impulse to its output, which a sampled output cannot carry.
+        passes an impulse to its output, which a sampled output cannot carry. This is the
+        ideal impulse; a fast but finite pulse (a proper PD) widens the sector with it and
+        gives another outcome (:func:`higsym.closedloop.pd_pole_study`).
 
     Examples
     --------
