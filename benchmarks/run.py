@@ -198,7 +198,7 @@ def bench_closedloop() -> list[tuple[str, str]]:
 
 def bench_architectures() -> list[tuple[str, str]]:
     """Time-domain FFT of both architectures against their HOSIDFs (n <= 7)."""
-    from higsym.architectures import GeneralizedHIGS, ParallelHIGS, simulated_harmonics
+    from higsym import GeneralizedHIGS, ParallelHIGS, simulated_harmonics
 
     rows = []
     for model in (GeneralizedHIGS(0.68), ParallelHIGS(0.5)):
@@ -208,7 +208,7 @@ def bench_architectures() -> list[tuple[str, str]]:
         ref = model.hosidf(np.arange(1, 8), 100.0)
         err = np.max(np.abs(sim.N - ref)) / abs(ref[0])
         rows.append((f"{type(model).__name__} at omega = 100: simulated vs HOSIDF, n <= 7",
-                     f"{err:.1e}*|N_1| ({sim.periods} periods x {sim.samples_per_period} samples, {dt:.1f} s)"))
+                     f"{err:.1e}*|N_1| ({sim.simulation.t.size} samples, {dt:.1f} s)"))
     return rows
 
 

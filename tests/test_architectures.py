@@ -4,7 +4,7 @@ import mpmath
 import numpy as np
 import pytest
 
-from higsym import FractionalHIGS
+from higsym import FractionalHIGS, simulated_harmonics
 from higsym.architectures import (
     GeneralizedHIGS,
     ParallelHIGS,
@@ -13,7 +13,6 @@ from higsym.architectures import (
     complementary_filter,
     cutoff_omega_h,
     phase_range,
-    simulated_harmonics,
     third_harmonic_curves,
 )
 from higsym.symbolic import architectures as sa
@@ -50,9 +49,9 @@ def test_cutoff_closed_form_is_the_sympy_solution_and_puts_gamma_at_pi_over_2():
 def test_architecture_a_is_the_fractional_higs_times_the_filter():
     H = GeneralizedHIGS(0.68, omega_r=2.0)
     n, w = np.arange(1, 10, 2)[:, None], np.logspace(-1, 3, 9)
-    np.testing.assert_allclose(H.hosidf(n, w), H.fr.hosidf(n, w) * (1 + 1j * n * w / 2.0) ** -0.32, rtol=1e-15)
+    np.testing.assert_allclose(H.hosidf(n, w), H.core.hosidf(n, w) * (1 + 1j * n * w / 2.0) ** -0.32, rtol=1e-15)
     # far above omega_r the filter attenuates harmonic n by 1/n**(1 - alpha) (the text's claim)
-    N = H.hosidf(np.array([1, 3, 5, 7]), 1e4) / H.fr.hosidf(np.array([1, 3, 5, 7]), 1e4)
+    N = H.hosidf(np.array([1, 3, 5, 7]), 1e4) / H.core.hosidf(np.array([1, 3, 5, 7]), 1e4)
     np.testing.assert_allclose(np.abs(N / N[0]), np.array([1, 3, 5, 7.0]) ** -0.32, rtol=1e-6)
     assert GeneralizedHIGS(1.0).describing_function(7.0) == FractionalHIGS(1, 1, 1).describing_function(7.0)
 
@@ -155,6 +154,19 @@ def test_time_domain_simulation_agrees_with_the_hosidf(model, w):
     sim = simulated_harmonics(model, w, 7)
     ref = model.hosidf(np.arange(1, 8), w)
     assert np.max(np.abs(sim.N - ref)) <= 1e-5 * abs(ref[0])
+    assert sim.steady_state_change < 1e-5
+
+
+@pytest.mark.parametrize("model", [GeneralizedHIGS(0.68), ParallelHIGS(0.5)])
+def test_architecture_simulate_periodic_and_causal(model):
+    """simulate() of an architecture: the periodic steady state's FFT is the HOSIDF; causal tends to it."""
+    w, M = 100.0, 4096
+    t = np.arange(M) * (2 * np.pi / w / M)
+    sim = model.simulate(t, np.sin(w * t), periods=2)
+    N = 2j * np.fft.rfft(sim.u[-M:])[1:8] / M
+    ref = model.hosidf(np.arange(1, 8), w)
+    assert np.max(np.abs(N - ref)) <= 1e-5 * abs(ref[0])
+    assert sim.core_output is not None and sim.core_output.shape == sim.u.shape
 
 
 def test_bad_input():

@@ -11,6 +11,7 @@ from higsym import FractionalHIGS, GeneralizedHIGS, simulate, simulated_harmonic
 from higsym.timedomain.events import INTEGRATOR, LOWER_GAIN, UPPER_GAIN, region
 from higsym.timedomain.memory import CompressedMemory, FullMemory, exponential_sum
 from higsym.timedomain.operators import causal_integral_and_rate, spectral_derivative
+from higsym.timedomain.simulator import simulated_harmonics as timedomain_harmonics
 from higsym.timedomain.stepper import Stepper
 
 RNG_K = np.arange(1, 40)
@@ -264,7 +265,8 @@ def test_causal_rate_against_mpmath():
 @pytest.mark.parametrize("call,error,match", [
     (lambda: simulate(None, np.arange(8.0), np.ones(8)), TypeError, "FractionalHIGS"),
     (lambda: simulate(GeneralizedHIGS(0.5), np.arange(8.0), np.ones(8)), TypeError, "FractionalHIGS"),
-    (lambda: simulated_harmonics(GeneralizedHIGS(0.5), 1.0, 3), TypeError, "FractionalHIGS"),
+    (lambda: timedomain_harmonics(GeneralizedHIGS(0.5), 1.0, 3), TypeError, "FractionalHIGS"),
+    (lambda: simulated_harmonics(None, 1.0, 3), TypeError, "element must be"),
     (lambda: simulate(FractionalHIGS(0.5), np.arange(3.0), np.ones(3)), ValueError, "at least 4"),
     (lambda: simulate(FractionalHIGS(0.5), np.arange(8.0), np.ones(8), variant="exact"), ValueError, "variant"),
     (lambda: simulate(FractionalHIGS(0.5), np.arange(8.0), np.ones(8), method="causal", periods=2), ValueError,

@@ -8,6 +8,7 @@ The numerical API imports numpy, scipy and mpmath only; SymPy lives in
 from __future__ import annotations
 
 from .architectures import GeneralizedHIGS, ParallelHIGS, cutoff_omega_h
+from .element import Element, simulated_harmonics
 from .harmonics import coefficients, describing_function, hosidf
 from .model import HIGS, FractionalHIGS
 from .switching import regime, regime_boundary_frequency, switching_angle
@@ -15,6 +16,7 @@ from .switching import regime, regime_boundary_frequency, switching_angle
 __version__ = "0.1.0"
 
 __all__ = [
+    "Element",
     "FractionalHIGS",
     "HIGS",
     "GeneralizedHIGS",
@@ -34,7 +36,7 @@ __all__ = [
 
 def __getattr__(name: str):
     # the simulator pulls in scipy: load it on first use so that `import higsym` stays light
-    if name in ("simulate", "simulated_harmonics"):
+    if name == "simulate":
         from .timedomain import simulator as _sim
 
         return getattr(_sim, name)

@@ -105,22 +105,22 @@ class GeneralizedHIGS:
     omega_h: Any = None
     k_h: Any = 1.0
     omega_r: Any = 1.0
-    fr: FractionalHIGS = field(init=False, repr=False, compare=False)
+    core: FractionalHIGS = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         _params.check_positive_scalar("omega_r", self.omega_r)
         wh = self.omega_h if self.omega_h is not None else cutoff_omega_h(self.alpha, self.k_h, self.omega_r)
-        object.__setattr__(self, "fr", FractionalHIGS(self.alpha, wh, self.k_h))
+        object.__setattr__(self, "core", FractionalHIGS(self.alpha, wh, self.k_h))
 
     @property
     def parameters(self) -> dict:
         """The parameters with the effective omega_h (the cut-off-tuned one when ``omega_h=None``)."""
-        return {"alpha": self.alpha, "omega_h": self.fr.omega_h, "k_h": self.k_h, "omega_r": self.omega_r,
+        return {"alpha": self.alpha, "omega_h": self.core.omega_h, "k_h": self.k_h, "omega_r": self.omega_r,
                 "omega_h_tuned": self.omega_h is None}
 
     def hosidf(self, n: Any, omega: Any, dps: int | None = None):
         """``N_n^a(omega) = N_n(omega)*C(j*n*omega)``; ``n`` and ``omega`` broadcast."""
-        N = self.fr.hosidf(n, omega, dps=dps)
+        N = self.core.hosidf(n, omega, dps=dps)
         if dps is None:
             return N * complementary_filter(self.alpha, self.omega_r, np.multiply(n, omega))
         def times_filter(k, w, Nk):
@@ -132,6 +132,14 @@ class GeneralizedHIGS:
         """``N_1^a``: eq. ``Df`` of the fractional-order HIGS times ``C(j*omega)`` (Fig. ``fig.FrHIGS Imp``)."""
         return self.hosidf(1, omega, dps)
 
+    def simulate(self, t, e, method: str = "periodic", variant: str = "paper", periods: int = 1):
+        """The output for samples ``e`` on ``t``: :func:`simulate_architecture`."""
+        return simulate_architecture(self, t, e, method, variant, periods)
+
+    def simulated_harmonics(self, omega: float, n_max: int, **options):
+        """``N_n`` from the time domain: :func:`architecture_harmonics`."""
+        return architecture_harmonics(self, omega, n_max, **options)
+
 
 @dataclass(frozen=True)
 class ParallelHIGS:
@@ -141,16 +149,21 @@ class ParallelHIGS:
     omega_h: Any = 1.0
     k_h: Any = 1.0
     omega_r: Any = 1.0
-    higs: FractionalHIGS = field(init=False, repr=False, compare=False)
+    core: FractionalHIGS = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         _params.check_fraction("beta", self.beta)
         _params.check_positive_scalar("omega_r", self.omega_r)
-        object.__setattr__(self, "higs", FractionalHIGS(1, self.omega_h, self.k_h))
+        object.__setattr__(self, "core", FractionalHIGS(1, self.omega_h, self.k_h))
+
+    @property
+    def parameters(self) -> dict:
+        """The parameters as given (the :class:`~higsym.element.Element` contract)."""
+        return {"beta": self.beta, "omega_h": self.omega_h, "k_h": self.k_h, "omega_r": self.omega_r}
 
     def hosidf(self, n: Any, omega: Any, dps: int | None = None):
         """``beta*N_n^HIGS + (1 - beta)*[n = 1]/(1 + j*omega/omega_r)``; ``n`` and ``omega`` broadcast."""
-        N = self.higs.hosidf(n, omega, dps=dps)
+        N = self.core.hosidf(n, omega, dps=dps)
         if dps is None:
             beta = float(self.beta)
             lp = low_pass(self.omega_r, omega)
@@ -165,54 +178,92 @@ class ParallelHIGS:
         """``N_1^b``."""
         return self.hosidf(1, omega, dps)
 
+    def simulate(self, t, e, method: str = "periodic", variant: str = "paper", periods: int = 1):
+        """The output for samples ``e`` on ``t``: :func:`simulate_architecture`."""
+        return simulate_architecture(self, t, e, method, variant, periods)
 
-@dataclass
-class SimulatedArchitecture:
-    """Steady-state ``N_n`` (index ``n - 1``) of an architecture from the time domain, and the settling used."""
-
-    n: np.ndarray
-    N: np.ndarray
-    periods: int
-    samples_per_period: int
+    def simulated_harmonics(self, omega: float, n_max: int, **options):
+        """``N_n`` from the time domain: :func:`architecture_harmonics`."""
+        return architecture_harmonics(self, omega, n_max, **options)
 
 
-def simulated_harmonics(model, omega: float, n_max: int, samples_per_period: int = 4096,
-                        settle: float = 30.0, variant: str = "paper") -> SimulatedArchitecture:
-    """HOSIDF of architecture a or b from a time-domain simulation (route 3 for the architectures).
+def _split(model):
+    """``(core, filter order, omega_r, beta)``: beta is None for architecture a."""
+    if isinstance(model, GeneralizedHIGS):
+        return model.core, 1 - float(model.alpha), float(model.omega_r), None
+    if isinstance(model, ParallelHIGS):
+        return model.core, 1.0, float(model.omega_r), float(model.beta)
+    raise TypeError(f"model must be a GeneralizedHIGS or a ParallelHIGS; got {type(model).__name__}")
 
-    The fractional-order HIGS (or HIGS) is simulated by :func:`higsym.timedomain.simulator.simulate` from
-    the region logic; its periodic steady state is repeated and filtered causally from rest by
-    :func:`higsym.timedomain.filters.fractional_low_pass` (``(1 + s/omega_r)**-(1-alpha)``, or the
-    low-pass filter of architecture b applied to the input) for ``settle/omega_r`` seconds,
-    so that the filter's start-up transient has decayed (as ``exp(-settle)``); the FFT of
-    the last period gives ``N_n``. ``variant`` selects the element's regions
-    (:mod:`higsym.timedomain.events`).
+
+def simulate_architecture(model, t, e, method: str = "periodic", variant: str = "paper", periods: int = 1):
+    """Architecture a or b in the time domain: the core simulated, then its linear filter.
+
+    The fractional-order HIGS (or HIGS) is :func:`higsym.timedomain.simulator.simulate`;
+    ``method="periodic"`` applies the filter (``(1 + s/omega_r)**-(1-alpha)`` after the core, or
+    ``1/(1 + s/omega_r)`` on the input beside ``beta``) to each harmonic of one period, its
+    exact periodic steady state; ``method="causal"`` applies it from rest
+    (:func:`higsym.timedomain.filters.fractional_low_pass`). Returns a
+    :class:`~higsym.timedomain.simulator.Simulation` whose ``u`` is the architecture's output,
+    ``mode`` the core's, ``core_output`` the core's output.
     """
+    from dataclasses import replace
+
     from .timedomain.filters import fractional_low_pass
     from .timedomain.simulator import simulate
 
-    w = _params.check_positive_scalar("omega", omega)
-    if isinstance(model, GeneralizedHIGS):
-        core, order, wr, weight = model.fr, 1 - float(model.alpha), float(model.omega_r), None
-    elif isinstance(model, ParallelHIGS):
-        core, order, wr, weight = model.higs, 1.0, float(model.omega_r), float(model.beta)
+    core, order, wr, beta = _split(model)
+    sim = simulate(core, t, e, method=method, variant=variant, periods=periods)
+    h = float(sim.t[1] - sim.t[0])
+    source = sim.u if beta is None else sim.e
+    if method == "periodic":
+        M = sim.t.size // periods
+        k = np.fft.rfftfreq(M, d=h) * 2 * np.pi
+        filt = (1 + 1j * k / wr) ** -order
+        y = np.tile(np.fft.irfft(np.fft.rfft(source[-M:]) * filt, n=M), periods)
     else:
-        raise TypeError(f"model must be a GeneralizedHIGS or a ParallelHIGS; got {type(model).__name__}")
+        y = fractional_low_pass(source, h, order, wr)
+    u = y if beta is None else beta * sim.u + (1 - beta) * y
+    return replace(sim, u=u, core_output=sim.u)
+
+
+def architecture_harmonics(model, omega: float, n_max: int, samples_per_period: int = 4096, settle: float = 30.0,
+                           variant: str = "paper"):
+    """HOSIDF of architecture a or b from a time-domain simulation (route 3 for the architectures).
+
+    The core's periodic steady state (two periods simulated) is repeated and filtered causally
+    from rest by :func:`higsym.timedomain.filters.fractional_low_pass` for ``settle/omega_r``
+    seconds, so that the filter's start-up transient has decayed (as ``exp(-settle)``) and
+    the time-domain filter itself is checked; the FFT of the last period gives ``N_n``.
+    Returns a :class:`~higsym.timedomain.simulator.SimulatedHarmonics` (its ``simulation`` the
+    filtered record).
+    """
+    from .timedomain.filters import fractional_low_pass
+    from .timedomain.simulator import SimulatedHarmonics, simulate
+
+    w = _params.check_positive_scalar("omega", omega)
+    core, order, wr, beta = _split(model)
     M = int(samples_per_period)
     if not (isinstance(n_max, (int, np.integer)) and 1 <= n_max < M // 2):
         raise ValueError(f"n_max must be an integer in [1, samples_per_period/2); got {n_max!r}")
     T = 2 * np.pi / w
     t = np.arange(M) * (T / M)
     e = np.sin(w * t)
-    u_core = simulate(core, t, e, method="periodic", variant=variant, periods=2).u[-M:]
+    core_sim = simulate(core, t, e, method="periodic", variant=variant, periods=2)
+    u_core = core_sim.u[-M:]
     periods = int(np.ceil(settle / (wr * T))) + 1
     h = T / M
-    if weight is None:  # architecture a: the filter acts on the HIGS output
-        y = fractional_low_pass(np.tile(u_core, periods), h, order, wr)[-M:]
+    if beta is None:  # architecture a: the filter acts on the HIGS output
+        y = fractional_low_pass(np.tile(u_core, periods), h, order, wr)
     else:  # architecture b: beta*HIGS + (1 - beta)*low-pass filter of the input
-        y = weight * u_core + (1 - weight) * fractional_low_pass(np.tile(e, periods), h, 1.0, wr)[-M:]
+        y = beta * np.tile(u_core, periods) + (1 - beta) * fractional_low_pass(np.tile(e, periods), h, 1.0, wr)
+    last, prev = y[-M:], y[-2 * M:-M]
+    change = float(np.max(np.abs(last - prev)) / max(np.max(np.abs(last)), 1e-300))
     n = np.arange(1, n_max + 1)
-    return SimulatedArchitecture(n=n, N=2j * np.fft.rfft(y)[n] / M, periods=periods, samples_per_period=M)
+    record = type(core_sim)(t=t[0] + h * np.arange(periods * M), e=np.tile(e, periods), u=y,
+                            mode=np.tile(core_sim.mode[-M:], periods), method="causal", variant=variant,
+                            core_output=np.tile(u_core, periods))
+    return SimulatedHarmonics(n=n, N=2j * np.fft.rfft(last)[n] / M, steady_state_change=change, simulation=record)
 
 
 @dataclass
@@ -330,4 +381,4 @@ def beta_for_phase(target_deg: Any, omega: Any, omega_r: Any = 1.0, k_h: Any = 1
 
 __all__ = ["cutoff_omega_h", "complementary_filter", "low_pass", "GeneralizedHIGS", "ParallelHIGS",
            "phase_range", "alpha_for_phase", "beta_for_phase", "ThirdHarmonicCurves", "third_harmonic_curves",
-           "SimulatedArchitecture", "simulated_harmonics"]
+           "simulate_architecture", "architecture_harmonics"]

@@ -138,10 +138,10 @@ class _ElementRunner:
         if kind == "fractional":
             core, weight = element, 1.0
         elif kind == "generalized":
-            core, weight = element.fr, 1.0
+            core, weight = element.core, 1.0
             self.filter = StreamingLowPass(1 - float(element.alpha), float(element.omega_r), h, steps, memory=memory)
         else:
-            core, weight = element.higs, float(element.beta)
+            core, weight = element.core, float(element.beta)
             self.lp = StreamingLowPass(1.0, float(element.omega_r), h, steps)
         alpha, omega_h, k_h = core.float_params
         self.weight = weight
@@ -615,11 +615,11 @@ def circle_criterion(loop: Loop, omega=None) -> CircleCriterion:
     elif loop.kind == "generalized":
         from .architectures import complementary_filter
 
-        k = float(el.fr.float_params[2])
+        k = float(el.core.float_params[2])
         Gs = G0
         extra = complementary_filter(float(el.alpha), float(el.omega_r), w)
     else:
-        k = float(el.beta) * float(el.higs.float_params[2])
+        k = float(el.beta) * float(el.core.float_params[2])
         lp = ct.tf([1.0], [1 / float(el.omega_r), 1.0])
         Gs = ct.feedback(G0, (1 - float(el.beta)) * lp)  # the low-pass branch closed around G0
         extra = np.ones_like(w, dtype=complex)

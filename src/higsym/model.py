@@ -44,9 +44,13 @@ class FractionalHIGS:
         object.__setattr__(self, "_float", _params.check_model(self.alpha, self.omega_h, self.k_h))
 
     @property
-    def params(self) -> tuple[Any, Any, Any]:
-        """``(alpha, omega_h, k_h)`` as given."""
+    def _args(self) -> tuple[Any, Any, Any]:
         return self.alpha, self.omega_h, self.k_h
+
+    @property
+    def parameters(self) -> dict:
+        """``{"alpha", "omega_h", "k_h"}`` as given (the :class:`~higsym.element.Element` contract)."""
+        return {"alpha": self.alpha, "omega_h": self.omega_h, "k_h": self.k_h}
 
     @property
     def float_params(self) -> tuple[float, float, float]:
@@ -55,27 +59,39 @@ class FractionalHIGS:
 
     def switching_angle(self, omega: Any, dps: int | None = None):
         """gamma in radians (eq. ``eq:gamma``, 0 in the gain regime); mpmath.mpf when ``dps`` is set."""
-        return switching.switching_angle(*self.params, omega, dps=dps)
+        return switching.switching_angle(*self._args, omega, dps=dps)
 
     def regime(self, omega: Any):
         """The regime's name at ``omega``: ``"gain"``, ``"integrator-gain"`` or ``"integrator"``."""
-        return switching.regime(*self.params, omega)
+        return switching.regime(*self._args, omega)
 
     def regime_boundary_frequency(self, dps: int | None = None):
         """The frequency below which the model is a pure gain (see :mod:`higsym.switching`)."""
-        return switching.regime_boundary_frequency(*self.params, dps=dps)
+        return switching.regime_boundary_frequency(*self._args, dps=dps)
 
     def coefficients(self, n: Any, omega: Any, e_hat: Any = 1.0, dps: int | None = None):
         """``(a_n, b_n)`` of the steady-state output for ``e = e_hat*sin(omega*t)``."""
-        return harmonics.coefficients(*self.params, n, omega, e_hat, dps=dps)
+        return harmonics.coefficients(*self._args, n, omega, e_hat, dps=dps)
 
     def hosidf(self, n: Any, omega: Any, dps: int | None = None):
         """``N_n = (b_n + 1j*a_n)/e_hat``; ``n`` and ``omega`` broadcast."""
-        return harmonics.hosidf(*self.params, n, omega, dps=dps)
+        return harmonics.hosidf(*self._args, n, omega, dps=dps)
 
     def describing_function(self, omega: Any, dps: int | None = None):
         """``N_1``, the describing function of eq. ``Df``."""
-        return harmonics.describing_function(*self.params, omega, dps=dps)
+        return harmonics.describing_function(*self._args, omega, dps=dps)
+
+    def simulate(self, t, e, method: str = "periodic", variant: str = "paper", periods: int = 1, **options):
+        """The time-domain output for samples ``e`` on ``t``: :func:`higsym.timedomain.simulator.simulate`."""
+        from .timedomain.simulator import simulate
+
+        return simulate(self, t, e, method=method, variant=variant, periods=periods, **options)
+
+    def simulated_harmonics(self, omega: float, n_max: int, **options):
+        """``N_n`` from the simulated steady state: :func:`higsym.timedomain.simulator.simulated_harmonics`."""
+        from .timedomain.simulator import simulated_harmonics
+
+        return simulated_harmonics(self, omega, n_max, **options)
 
 
 #: the orders alpha of the paper's figures, tables and PID example (Sections III and IV)

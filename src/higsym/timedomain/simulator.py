@@ -55,6 +55,7 @@ class Simulation:
     method: str = "periodic"
     variant: str = "paper"
     fallbacks: int = 0
+    core_output: np.ndarray | None = field(default=None, repr=False)  # architectures: the core's output
 
     def plot(self, ax=None):
         """The input ``e`` and the output ``u`` against time, the integrator-mode stretches shaded."""

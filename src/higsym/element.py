@@ -1,0 +1,68 @@
+"""The one contract every element honours (in the spirit of python-control's describing-function nonlinearities).
+
+:class:`Element` is a :class:`typing.Protocol`: :class:`~higsym.FractionalHIGS` (and the HIGS),
+:class:`~higsym.GeneralizedHIGS` (architecture a) and :class:`~higsym.ParallelHIGS`
+(architecture b) all have
+
+* ``hosidf(n, omega, dps=None)`` and ``describing_function(omega, dps=None)`` (conventions of
+  docs/conventions.md, float64 or mpmath);
+* ``parameters``: a ``dict`` of the parameters as given (the effective ones included);
+* ``simulate(t, e, method="periodic", variant="paper", periods=1)``: the time-domain output
+  for a sampled input (a :class:`~higsym.timedomain.simulator.Simulation`);
+* ``simulated_harmonics(omega, n_max, ...)``: ``N_n`` from the simulated periodic steady
+  state (route 3, a :class:`~higsym.timedomain.simulator.SimulatedHarmonics`);
+* a readable ``repr``.
+
+Tables, sweeps, plots, the loop and the CLI take any element through it.
+
+Examples
+--------
+>>> from higsym import HIGS, GeneralizedHIGS, ParallelHIGS
+>>> all(isinstance(m, Element) for m in (HIGS(), GeneralizedHIGS(0.5), ParallelHIGS(0.5)))
+True
+>>> GeneralizedHIGS(0.5).parameters["omega_h_tuned"]
+True
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+
+@runtime_checkable
+class Element(Protocol):
+    """What every element of higsym provides (module docstring)."""
+
+    @property
+    def parameters(self) -> dict: ...
+
+    def hosidf(self, n: Any, omega: Any, dps: int | None = None): ...
+
+    def describing_function(self, omega: Any, dps: int | None = None): ...
+
+    def simulate(self, t, e, method: str = "periodic", variant: str = "paper", periods: int = 1): ...
+
+    def simulated_harmonics(self, omega: float, n_max: int, **options): ...
+
+
+def simulated_harmonics(element: Element, omega: float, n_max: int, **options):
+    """``N_n``, ``n = 1..n_max``, of any element from its simulated periodic steady state (route 3).
+
+    The element's own :meth:`Element.simulated_harmonics`; the options are its options
+    (``samples``, ``periods``, ``variant`` for the fractional-order HIGS;
+    ``samples_per_period``, ``settle``, ``variant`` for the architectures).
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> r = simulated_harmonics(HIGS(), 1.0, 3, samples=2**14)
+    >>> bool(abs(r.N[0] - HIGS().describing_function(1.0)) < 1e-6)
+    True
+    """
+    if not isinstance(element, Element):
+        raise TypeError(f"element must be a FractionalHIGS, GeneralizedHIGS or ParallelHIGS; "
+                        f"got {type(element).__name__}")
+    return element.simulated_harmonics(omega, n_max, **options)
+
+
+__all__ = ["Element", "simulated_harmonics"]
