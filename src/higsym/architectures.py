@@ -26,6 +26,7 @@ import mpmath
 import numpy as np
 
 from . import _params
+from .element import FrequencyResponseMixin
 from .model import FractionalHIGS
 
 
@@ -88,7 +89,7 @@ def _combine_mp(n: Any, omega: Any, N: Any, dps: int, fn):
 
 
 @dataclass(frozen=True)
-class GeneralizedHIGS:
+class GeneralizedHIGS(FrequencyResponseMixin):
     """Architecture a: :class:`FractionalHIGS` ``(alpha, omega_h, k_h)`` then ``(1 + s/omega_r)**-(1-alpha)``.
 
     ``omega_h=None`` takes :func:`cutoff_omega_h` ``(alpha, k_h, omega_cf=omega_r)``. At
@@ -142,7 +143,7 @@ class GeneralizedHIGS:
 
 
 @dataclass(frozen=True)
-class ParallelHIGS:
+class ParallelHIGS(FrequencyResponseMixin):
     """Architecture b: ``beta*HIGS(omega_h, k_h) + (1 - beta)/(1 + s/omega_r)``, ``0 <= beta <= 1``."""
 
     beta: Any

@@ -105,6 +105,20 @@ class StepResponse:
         """``max |u|`` (at t = 0+, where the ideal PD's impulse has passed the lag)."""
         return float(np.max(np.abs(self.control)))
 
+    def plot(self, ax=None):
+        """The output against time (ms), with the final value and the 2 % band."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6.4, 3.6))
+        ax.plot(self.t * 1e3, self.y, label=rf"$\alpha = {self.alpha:g}$, {self.variant}")
+        ax.axhline(1.0, color="k", lw=0.6)
+        ax.axhspan(0.98, 1.02, color="0.9", lw=0)
+        ax.set_xlabel(r"$t$ (ms)")
+        ax.set_ylabel(r"$y$")
+        ax.legend(fontsize=7)
+        return ax
+
     def metrics(self) -> dict:
         return {"alpha": self.alpha, "variant": self.variant, "overshoot_pct": self.overshoot,
                 "rise_time_s": self.rise_time,

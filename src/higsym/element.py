@@ -7,6 +7,8 @@
 * ``hosidf(n, omega, dps=None)`` and ``describing_function(omega, dps=None)`` (conventions of
   docs/conventions.md, float64 or mpmath);
 * ``parameters``: a ``dict`` of the parameters as given (the effective ones included);
+* ``frequency_response(omega, n=1)``: a :class:`~higsym.response.HosidfResponse` with
+  ``.plot()``, ``.to_table()`` and ``.to_frd()``;
 * ``simulate(t, e, method="periodic", variant="paper", periods=1)``: the time-domain output
   for a sampled input (a :class:`~higsym.timedomain.simulator.Simulation`);
 * ``simulated_harmonics(omega, n_max, ...)``: ``N_n`` from the simulated periodic steady
@@ -40,9 +42,21 @@ class Element(Protocol):
 
     def describing_function(self, omega: Any, dps: int | None = None): ...
 
+    def frequency_response(self, omega: Any, n: Any = 1): ...
+
     def simulate(self, t, e, method: str = "periodic", variant: str = "paper", periods: int = 1): ...
 
     def simulated_harmonics(self, omega: float, n_max: int, **options): ...
+
+
+class FrequencyResponseMixin:
+    """``frequency_response`` for every element class (they inherit it)."""
+
+    def frequency_response(self, omega: Any, n: Any = 1):
+        """``N_n(omega)`` as a :class:`~higsym.response.HosidfResponse`: ``.plot()``, ``.to_table()``, ``.to_frd()``."""
+        from .response import frequency_response
+
+        return frequency_response(self, omega, n)
 
 
 def simulated_harmonics(element: Element, omega: float, n_max: int, **options):
@@ -65,4 +79,4 @@ def simulated_harmonics(element: Element, omega: float, n_max: int, **options):
     return element.simulated_harmonics(omega, n_max, **options)
 
 
-__all__ = ["Element", "simulated_harmonics"]
+__all__ = ["Element", "FrequencyResponseMixin", "simulated_harmonics"]

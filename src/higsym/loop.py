@@ -650,13 +650,9 @@ def hosidf_frd(element, omega: Any, n: int = 1):
     >>> frd.ninputs, frd.noutputs
     (1, 1)
     """
-    ct = _control()
-    w = np.asarray(_params.check_positive("omega", omega), dtype=float).ravel()
-    _element_kind(element)
-    if not hasattr(element, "hosidf"):
-        raise TypeError("hosidf_frd needs a FractionalHIGS, GeneralizedHIGS or ParallelHIGS")
-    name = f"N_{n} of {type(element).__name__}"  # python-control names may not hold '.'
-    return ct.frd(np.asarray(element.hosidf(n, w), dtype=complex), w, name=name)
+    from .response import frequency_response
+
+    return frequency_response(element, omega, n).to_frd(n)
 
 
 # --- the paper's loop ----------------------------------------------------------------------------

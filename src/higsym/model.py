@@ -6,10 +6,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from . import _params, harmonics, switching
+from .element import FrequencyResponseMixin
 
 
 @dataclass(frozen=True)
-class FractionalHIGS:
+class FractionalHIGS(FrequencyResponseMixin):
     """The fractional-order HIGS of eq. ``eq.FrHIGSSS`` with parameters as in the paper.
 
     Parameters

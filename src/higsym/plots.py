@@ -36,7 +36,10 @@ def _plt():
 
 
 def _bode(axes, w, N, label, **kw):
-    axes[0].semilogx(w, 20 * np.log10(np.abs(N)), label=label, **kw)
+    mag = np.abs(N)
+    with np.errstate(divide="ignore"):  # a harmonic that vanishes (the gain regime) is left out of the dB plot
+        db = np.where(mag > 0, 20 * np.log10(np.where(mag > 0, mag, 1.0)), np.nan)
+    axes[0].semilogx(w, db, label=label, **kw)
     axes[1].semilogx(w, np.degrees(np.angle(N)), label=label, **kw)
 
 
@@ -66,7 +69,7 @@ def bode(models, omega=None, title: str = "Describing function", n: int = 1, **l
     items = models.items() if isinstance(models, dict) else ((repr(m), m) for m in models)
     fig, axes = _bode_axes(title, n)
     for label, model in items:
-        _bode(axes, w, model.hosidf(n, w), label, **line_kw)
+        _bode(axes, w, model.frequency_response(w, n).N[0], label, **line_kw)
     axes[0].legend(fontsize=7)
     return fig
 

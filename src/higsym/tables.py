@@ -178,18 +178,24 @@ def harmonic_table(model, omega: Any, n_max: int, dps: int | None = None, even: 
     >>> [r[1] for r in t.rows]
     [1, 3, 5]
     """
-    from . import __version__
-
     n_max = check_n_max(n_max)
     dps = _params.check_dps(dps)
     omegas = list(np.atleast_1d(np.asarray(omega, dtype=object)).ravel())
     if not omegas:
         raise ValueError("omega must hold at least one frequency")
     ns = np.arange(1, n_max + 1, 1 if even else 2)
+    return table_from_hosidf(model, omegas, ns, [model.hosidf(ns, w, dps=dps) for w in omegas], dps, even)
+
+
+def table_from_hosidf(model, omegas: list, ns, N_per_omega: list, dps: int | None = None,
+                      even: bool = False) -> HarmonicTable:
+    """A :class:`HarmonicTable` from computed ``N_n`` (one array over ``ns`` per frequency)."""
+    from . import __version__
+
     rows = []
-    for w in omegas:
-        N = model.hosidf(ns, w, dps=dps)
+    for w, N in zip(omegas, N_per_omega):
         if dps is None:
+            N = np.asarray(N, dtype=complex)
             a, b = N.imag, N.real
             mag, ph = np.abs(N), np.degrees(np.angle(N))
             rows += [(w, int(k), a[i], b[i], mag[i], ph[i] if mag[i] != 0 else 0.0) for i, k in enumerate(ns)]
@@ -201,11 +207,11 @@ def harmonic_table(model, omega: Any, n_max: int, dps: int | None = None, even: 
                     rows.append((w, int(k), z.imag, z.real, mag, ph))
     metadata = dict(_model_metadata(model))
     metadata.update({"omega": [str(w) for w in omegas] if len(omegas) > 1 else str(omegas[0]),
-                     "e_hat": 1, "n_max": n_max, "even_rows": bool(even),
+                     "e_hat": 1, "n_max": int(max(ns)), "even_rows": bool(even),
                      "arithmetic": "float64" if dps is None else f"mpmath, {dps} digits",
                      "convention": CONVENTION, "higsym": __version__})
-    return HarmonicTable(metadata=metadata, omega=omegas, rows=rows, dps=dps)
+    return HarmonicTable(metadata=metadata, omega=list(omegas), rows=rows, dps=dps)
 
 
 __all__ = ["MAX_N", "FORMATS", "COLUMNS", "HarmonicTable", "harmonic_table", "simple_table", "check_n_max",
-           "format_from_suffix"]
+           "format_from_suffix", "table_from_hosidf"]

@@ -267,6 +267,18 @@ class SimulatedHarmonics:
     steady_state_change: float  # max |u(last period) - u(previous period)| / max |u|
     simulation: Simulation
 
+    def plot(self, ax=None):
+        """``|N_n|`` against ``n`` (a bar per harmonic; the even ones vanish for a sine)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 3.4))
+        ax.bar(self.n, np.abs(self.N), 0.6)
+        ax.set_xlabel(r"harmonic $n$")
+        ax.set_ylabel(r"$|N_n|$ (simulated)")
+        ax.set_yscale("log")
+        return ax
+
 
 def simulated_harmonics(model, omega: float, n_max: int, e_hat: float = 1.0, samples: int = 2**18,
                         periods: int = 2, variant: str = "paper") -> SimulatedHarmonics:
