@@ -89,7 +89,7 @@ def test_proper_pds_do_not_tend_to_the_ideal_pd_within_reach():
 def test_circle_criterion_certified_loops_converge_from_random_states():
     rng = np.random.default_rng(5)
     certified = 0
-    for P, pre in ((1 / ((s + 1) * (s + 2)), 3.0), (1 / (s + 1) ** 3, 2.0), (ct.tf(*ct.pade(0.1, 3)) / (s + 1), 2.0)):
+    for P, pre in ((1 / ((s + 1) * (s + 2)), 3.0), (1 / (s + 1) ** 3, 1.5), (ct.tf(*ct.pade(0.1, 3)) / (s + 1), 2.0)):
         for element in (HIGS(1.0, 2.0), FractionalHIGS(0.5, 1.0, 2.0)):
             loop = Loop(P, element, pre=pre)
             cc = circle_criterion(loop)
@@ -102,7 +102,13 @@ def test_circle_criterion_certified_loops_converge_from_random_states():
                 x0 = rng.normal(size=loop.nx)
                 res = loop.simulate(t, x0=x0)
                 assert abs(res.y[-1]) < 1e-3 * max(1.0, np.max(np.abs(res.y)))
-    assert certified >= 4
+    assert certified == 6
+
+
+def test_circle_criterion_does_not_certify_a_touching_curve():
+    """2/(s + 1)**3 with k_h = 2: Re(1 + k_h*G(j)) = 0 exactly at omega = 1."""
+    cc = circle_criterion(Loop(1 / (s + 1) ** 3, HIGS(1.0, 2.0), pre=2.0))
+    assert not cc.certified and abs(cc.margin) < 1e-9 and abs(cc.worst_omega - 1) < 1e-5
 
 
 def test_circle_criterion_cannot_certify_an_integrator_behind_the_element():

@@ -629,13 +629,29 @@ def circle_criterion(loop: Loop, omega=None) -> CircleCriterion:
     re = 1 + k * G.real
     i = int(np.argmin(re))
     margin, worst = float(re[i]), float(w[i])
+    if omega is None and 0 < i < w.size - 1:  # refine the minimum between the neighbouring grid points
+        from scipy.optimize import minimize_scalar
+
+        def real_part(logw):
+            x = 10.0**logw
+            if loop.kind == "generalized":
+                return 1 + k * float(np.real(np.asarray(Gs(1j * x)).ravel()[0]
+                                             * complementary_filter(float(el.alpha), float(el.omega_r), x)))
+            ext = extra[i]
+            return 1 + k * float(np.real(np.asarray(Gs(1j * x)).ravel()[0] * ext))
+
+        best = minimize_scalar(real_part, bounds=(np.log10(w[i - 1]), np.log10(w[i + 1])), method="bounded",
+                               options={"xatol": 1e-12})
+        if best.fun < margin:
+            margin, worst = float(best.fun), float(10.0**best.x)
     ends = [(1 + k * float(np.real(np.asarray(Gs.D).ravel()[0])), math.inf)]
     if stable:  # G(0) is finite only then
         ends.append((1 + k * float(np.real(Gs(0.0))), 0.0))
     for value, at in ends:
         if value < margin:
             margin, worst = value, at
-    return CircleCriterion(certified=stable and margin > 0, stable_linear_part=stable, margin=margin,
+    # strictly positive beyond round-off: a margin of 0 (the Nyquist curve touching -1/k) is not certified
+    return CircleCriterion(certified=stable and margin > 1e-9, stable_linear_part=stable, margin=margin,
                            worst_omega=worst, k=k, omega=w, G=G)
 
 
