@@ -68,9 +68,11 @@ def simulated_harmonics(element: Element, omega: float, n_max: int, **options):
 
     Examples
     --------
-    >>> from higsym import HIGS
-    >>> r = simulated_harmonics(HIGS(), 1.0, 3, samples=2**14)
-    >>> bool(abs(r.N[0] - HIGS().describing_function(1.0)) < 1e-6)
+    >>> from higsym import GeneralizedHIGS
+    >>> H = GeneralizedHIGS(0.68)
+    >>> r = simulated_harmonics(H, 100.0, 3, samples_per_period=1024)
+    >>> N1 = H.describing_function(100.0)
+    >>> bool(abs(r.N[0] - N1) < 1e-4 * abs(N1))
     True
     """
     if not isinstance(element, Element):
