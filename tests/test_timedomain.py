@@ -98,6 +98,32 @@ def test_modes_follow_the_printed_regions():
     assert checked > n // 2
 
 
+def test_numeric_regions_are_the_symbolic_transcription():
+    """events.region against the SymPy regions F_2 and F_3 of eq. eq:zeroset2, on sector points with ties."""
+    import sympy as sp
+
+    from higsym.symbolic import model as sm
+    from higsym.symbolic.symbols import k_h as kh_s
+    from higsym.symbolic.symbols import omega_h as wh_s
+
+    rng = np.random.default_rng(11)
+    F2, F3 = sm.region_F2(), sm.region_F3()
+    checked = {1: 0, 2: 0, 3: 0}
+    for _ in range(400):
+        wh, kh = float(rng.choice([0.5, 1.0, 2.0])), float(rng.choice([0.5, 1.0, 2.0]))
+        e = float(rng.choice([0.0, -1.0, 1.0, 0.5]))
+        edot = float(rng.choice([0.0, -1.0, 1.0, 2.0]))
+        D = float(rng.choice([0.0, -1.0, 1.0, 2.0, kh * edot / wh]))  # includes omega_h*D = k_h*edot
+        u = float(rng.choice([0.0, kh * e, 0.5 * kh * e]))
+        point = {sm.e_: sp.Rational(e), sm.edot_: sp.Rational(edot), sm.u_: sp.Rational(u), sm.De_: sp.nsimplify(D),
+                 wh_s: sp.Rational(wh), kh_s: sp.Rational(kh)}
+        in_F2, in_F3 = bool(F2.subs(point)), bool(F3.subs(point))
+        expected = 2 if in_F2 else (3 if in_F3 else 1)
+        assert region(e, edot, u, D, wh, kh) == expected, (e, edot, u, D, wh, kh)
+        checked[expected] += 1
+    assert min(checked.values()) > 20
+
+
 # --- any input ----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("method", ["periodic", "causal"])

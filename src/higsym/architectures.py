@@ -58,7 +58,17 @@ def cutoff_omega_h(alpha: Any, k_h: Any = 1.0, omega_cf: Any = 1.0, dps: int | N
 
 
 def complementary_filter(alpha: Any, omega_r: Any, omega: Any, dps: int | None = None):
-    """``C(j*omega) = (1 + j*omega/omega_r)**-(1 - alpha)`` (principal branch; broadcasts)."""
+    """``C(j*omega) = (1 + j*omega/omega_r)**-(1 - alpha)`` (principal branch; broadcasts).
+
+    Examples
+    --------
+    >>> round(float(abs(complementary_filter(0.0, 1.0, 1.0))) ** 2, 12)   # alpha = 0: 1/(1 + j), |C|^2 = 1/2
+    0.5
+    """
+    dps = _params.check_dps(dps)
+    _params.check_alpha(alpha)
+    _params.check_positive_scalar("omega_r", omega_r)
+    _params.check_positive("omega", omega)
     if dps is None:
         w = np.asarray(omega, dtype=float)
         return (1 + 1j * w / float(omega_r)) ** -(1 - float(alpha))

@@ -53,11 +53,6 @@ def region_F3() -> sp.Boolean:
     )
 
 
-def sine_input() -> sp.Expr:
-    """The input ``e(t) = e_hat*sin(omega*t)`` (docs/conventions.md)."""
-    return e_hat * sp.sin(omega * t)
-
-
 def fractional_derivative_of_sine(order: sp.Expr = q) -> sp.Expr:
     """``D^q[e_hat*sin(omega*t)] = e_hat*omega**q*sin(omega*t + pi*q/2)``, eq. ``Frsin``."""
     return e_hat * omega**order * sp.sin(omega * t + sp.pi * order / 2)
