@@ -13,14 +13,14 @@
 # %% [markdown]
 # # 03 Errata
 #
-# Each equation of the paper is read from its LaTeX source (`higsym.paper`) and compared with
-# the derivation (`higsym.errata`); a discrepancy is shown with its correction and a witness:
+# Each equation of the paper is read from its LaTeX source (`higsym.symbolic.paper`) and compared with
+# the derivation (`higsym.symbolic.errata`); a discrepancy is shown with its correction and a witness:
 # the printed value, the value derived from the model, and the simulator's value.
 
 # %%
 from IPython.display import Markdown, Math, display
 
-from higsym import errata
+from higsym.symbolic import errata
 
 # %%
 for e in errata.find_errata():

@@ -9,7 +9,7 @@ import mpmath
 import pytest
 import sympy as sp
 
-from higsym import errata, paper
+from higsym.symbolic import errata, paper
 from higsym.symbolic import harmonics as sh
 from higsym.symbolic import switching as ss
 from higsym.symbolic.latex import read

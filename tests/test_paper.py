@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-from higsym import paper
+from higsym.symbolic import paper
 from higsym.symbolic.symbols import alpha, e_hat, gamma, k_h, omega, omega_h
 
 # The paper's LaTeX source is not part of the repository. These checks run where it is given

@@ -80,7 +80,7 @@ def _cmd_table(ns: argparse.Namespace) -> int:
 
 
 def _cmd_errata(ns: argparse.Namespace) -> int:
-    from . import errata, paper
+    from .symbolic import errata, paper
 
     if ns.format not in errata.FORMATS:
         raise ValueError(f"format must be one of {', '.join(errata.FORMATS)}; got {ns.format!r}")

@@ -165,7 +165,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
                             "step halved until overshoot and settling time change by < 1e-3")
 
     def errata_report():
-        from . import errata
+        from .symbolic import errata
 
         atomic_write(outdir / "errata.md", errata.report("markdown"))
         atomic_write(outdir / "errata.json", errata.report("json"))

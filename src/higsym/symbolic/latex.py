@@ -1,6 +1,6 @@
 """A small LaTeX-to-SymPy reader for the paper's equations (only the constructs they use).
 
-It lets :mod:`higsym.paper` transcribe each equation by reading the exact LaTeX text of
+It lets :mod:`higsym.symbolic.paper` transcribe each equation by reading the exact LaTeX text of
 the paper, so that a typing slip in a transcription cannot pass as a misprint.
 """
 

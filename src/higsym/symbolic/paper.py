@@ -3,7 +3,7 @@
 Each :class:`PrintedEquation` keeps the LaTeX text copied from the paper's LaTeX source
 (``tests/test_paper.py`` checks, token by token, that it stands in the source under its
 label, when the source is given by ``HIGSYM_PAPER_SOURCE``) and the SymPy form
-read from that text by :func:`higsym.symbolic.latex.read`. :mod:`higsym.errata` compares
+read from that text by :func:`higsym.symbolic.latex.read`. :mod:`higsym.symbolic.errata` compares
 them with the derivation. This module imports SymPy: it is not loaded by ``import higsym``.
 """
 
@@ -14,7 +14,7 @@ from functools import cached_property
 
 import sympy as sp
 
-from .symbolic.latex import read
+from .latex import read
 
 
 @dataclass(frozen=True)

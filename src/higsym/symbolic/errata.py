@@ -1,4 +1,4 @@
-"""The paper's misprints, found by comparing :mod:`higsym.paper` with the derivation.
+"""The paper's misprints, found by comparing :mod:`higsym.symbolic.paper` with the derivation.
 
 Each printed equation is compared with the derived one symbolically where SymPy decides
 cheaply, and always numerically at seeded random points of the integrator-gain regime in
@@ -18,16 +18,16 @@ import mpmath
 import numpy as np
 import sympy as sp
 
+from ..harmonics import coefficients, describing_function
+from ..model import FractionalHIGS
+from ..switching import regime_boundary_frequency, switching_angle
+from ..timedomain.simulator import UPPER_GAIN, simulate, simulated_harmonics
+from . import harmonics as sh
+from . import model as sm
 from . import paper
-from .harmonics import coefficients, describing_function
-from .model import FractionalHIGS
-from .switching import regime_boundary_frequency, switching_angle
-from .symbolic import harmonics as sh
-from .symbolic import model as sm
-from .symbolic import switching as ss
-from .symbolic.latex import read
-from .symbolic.symbols import alpha, e_hat, gamma, k_h, omega, omega_h, tau
-from .timedomain.simulator import UPPER_GAIN, simulate, simulated_harmonics
+from . import switching as ss
+from .latex import read
+from .symbols import alpha, e_hat, gamma, k_h, omega, omega_h, tau
 
 DPS = 30
 FORMATS = ("text", "json", "markdown")
@@ -165,7 +165,7 @@ def find_errata() -> list[Erratum]:
     required = sp.simplify(1 / norm)
     printed = paper.equation("eq:anbn", "prefactor").expr.subs(sp.Symbol("T"), T_)
     if sp.simplify(printed - required) != 0:
-        from .quadrature import coefficients as quad
+        from ..quadrature import coefficients as quad
 
         with mpmath.workdps(DPS):
             b1q = quad(a, wh, kh, [1], w, dps=DPS)[0][1]
