@@ -103,6 +103,7 @@ def test_numeric_regions_are_the_symbolic_transcription():
     import sympy as sp
 
     from higsym.symbolic import model as sm
+    from higsym.symbolic import symbols as sy
     from higsym.symbolic.symbols import k_h as kh_s
     from higsym.symbolic.symbols import omega_h as wh_s
 
@@ -115,7 +116,7 @@ def test_numeric_regions_are_the_symbolic_transcription():
         edot = float(rng.choice([0.0, -1.0, 1.0, 2.0]))
         D = float(rng.choice([0.0, -1.0, 1.0, 2.0, kh * edot / wh]))  # includes omega_h*D = k_h*edot
         u = float(rng.choice([0.0, kh * e, 0.5 * kh * e]))
-        point = {sm.e_: sp.Rational(e), sm.edot_: sp.Rational(edot), sm.u_: sp.Rational(u), sm.De_: sp.nsimplify(D),
+        point = {sy.e_: sp.Rational(e), sy.edot_: sp.Rational(edot), sy.u_: sp.Rational(u), sy.De_: sp.nsimplify(D),
                  wh_s: sp.Rational(wh), kh_s: sp.Rational(kh)}
         in_F2, in_F3 = bool(F2.subs(point)), bool(F3.subs(point))
         expected = 2 if in_F2 else (3 if in_F3 else 1)

@@ -32,15 +32,8 @@ import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import MpmathPrinter
 
-from .harmonics import K_n, Q_n, coefficients_normalized, kappa, sigma
-from .symbols import delta, gamma, n
-
-#: ``rho*cos(pi*alpha/2) = 1 - Q``: carried separately because it keeps its digits when Q -> 1
-pc = sp.Symbol("pc", real=True)
-#: the reduced angle, ``gamma`` or ``delta = pi - gamma`` whichever is at most pi/2
-theta = sp.Symbol("theta", real=True)
-#: the branch sign: ``+1`` when ``theta = gamma``, ``-1`` when ``theta = delta``
-f = sp.Symbol("f", real=True)
+from .harmonics import coefficients_normalized, kappa, sigma
+from .symbols import K_n, Q_n, delta, f, gamma, n, pc, theta
 
 
 class pick(sp.Function):

@@ -22,7 +22,7 @@ import sympy as sp
 from sympy.simplify.fu import TR8
 
 from .model import gain_output, integrator_minus_gain, steady_state_output
-from .symbols import K, P, Q, alpha, e_hat, gamma, k_h, n, omega, omega_h, phi, tau
+from .symbols import K, K_n, P, Q, Q_n, alpha, e_hat, gamma, k_h, n, omega, omega_h, phi, tau
 
 #: elementary integrals over ``[0, gamma]``: ``sigma(k) = sin(k*gamma)/k``, ``kappa(k) = (1 - cos(k*gamma))/k``
 sigma = sp.Function("sigma")
@@ -81,8 +81,6 @@ def _to_basis(expr: sp.Expr) -> sp.Expr:
     return sp.collect(sp.expand(result), [K_n, Q_n], evaluate=True)
 
 
-#: ``K``, ``Q`` normalized by ``k_h*e_hat`` (the numerical kernel's variables)
-K_n, Q_n = sp.symbols("K Q", real=True)
 
 
 @lru_cache(maxsize=None)

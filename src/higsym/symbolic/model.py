@@ -17,10 +17,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from .symbols import K, Q, alpha, e_hat, gamma, k_h, omega, omega_h, q, t, tau
-
-# symbols for the region predicates: the input, its derivative, the output and D^{1-alpha}(e)
-e_, edot_, u_, De_ = sp.symbols("e edot u D", real=True)
+from .symbols import De_, K, Q, alpha, e_, e_hat, edot_, gamma, k_h, omega, omega_h, q, t, tau, u_
 
 
 def sector_F() -> sp.Boolean:

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .model import De_, e_, edot_, fractional_derivative_of_sine, gain_output, integrator_output, region_F2, u_
-from .symbols import K, Q, T, alpha, e_hat, gamma, k_h, omega, omega_h, phi, t, tau
+from .model import fractional_derivative_of_sine, gain_output, integrator_output, region_F2
+from .symbols import De_, K, Q, T, alpha, e_, e_hat, edot_, gamma, k_h, omega, omega_h, phi, t, tau, u_
 
 
 def switching_equation() -> sp.Eq:

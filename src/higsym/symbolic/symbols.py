@@ -32,6 +32,16 @@ s = sp.Symbol("s")
 #: generic fractional order ``q`` of ``D^q`` (eq. ``Frsin``)
 q = sp.Symbol("q", nonnegative=True)
 
+#: the region predicates' variables: the input, its derivative, the output and ``D^{1-alpha}(e)``
+e_, edot_, u_, De_ = sp.symbols("e edot u D", real=True)
+#: ``K``, ``Q`` normalized by ``k_h*e_hat`` (the numerical kernel's variables)
+K_n, Q_n = sp.symbols("K Q", real=True)
+#: the emitted kernel's variables: ``rho*cos(pi*alpha/2) = 1 - Q`` (it keeps its digits when Q -> 1),
+#: the reduced angle ``theta`` (``gamma`` or ``delta``, whichever is at most pi/2) and the branch sign ``f``
+pc = sp.Symbol("pc", real=True)
+theta = sp.Symbol("theta", real=True)
+f = sp.Symbol("f", real=True)
+
 #: ``phi = pi*alpha/2``: the phase shift of eq. ``Frsin`` for order alpha
 phi = sp.pi * alpha / 2
 #: integrator amplitude ``P = omega_h*e_hat/omega**alpha`` of eq. ``eq.Fr HIGS TD``
@@ -43,4 +53,5 @@ Q = k_h * e_hat - P * sp.cos(phi)
 __all__ = [
     "alpha", "omega_h", "k_h", "omega", "e_hat", "t", "tau", "gamma", "delta", "T",
     "n", "m", "beta", "omega_r", "omega_cf", "s", "q", "phi", "P", "K", "Q",
+    "e_", "edot_", "u_", "De_", "K_n", "Q_n", "pc", "theta", "f",
 ]
