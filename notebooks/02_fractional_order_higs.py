@@ -17,6 +17,7 @@
 # derivation below is a function of `higsym.symbolic`; the notebook only displays them.
 
 # %%
+import mpmath
 import sympy as sp
 from IPython.display import Math, display
 
@@ -70,13 +71,14 @@ an, bn = sh.coefficients_reduced()
 display(Math("a_n = " + sp.latex(an)))
 
 # %% [markdown]
-# The numbers: the float64 path against the mpmath path at the paper's design point.
+# The numbers: the float64 path against the mpmath path at the paper's design point (mpmath
+# numbers print at mpmath's global precision, so `mpmath.nstr` shows all the digits computed).
 
 # %%
 m = FractionalHIGS("0.68", 1, 1)
-print("gamma(100) =", m.switching_angle(100, dps=40))
+print("gamma(100) =", mpmath.nstr(m.switching_angle(100, dps=40), 40), "(40 digits)")
 print("N_1(100)   =", m.describing_function(100.0), "(float64)")
-print("N_1(100)   =", m.describing_function(100, dps=30), "(30 digits)")
+print("N_1(100)   =", mpmath.nstr(m.describing_function(100, dps=30), 30), "(30 digits)")
 
 # %% [markdown]
 # Figs. `fig:single` and `fig:sectore` (from the simulator), and `fig.Fr HIGS freq` (closed

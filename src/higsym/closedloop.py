@@ -242,18 +242,28 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
 
 
 def metrics_table(alphas=ALPHAS, variants=("paper", "projection"), pd_poles=(None, 10.0, 100.0),
-                  params: PIDParameters = PIDParameters(), t_end: float = 0.05, executor=None) -> list[dict]:
+                  params: PIDParameters = PIDParameters(), t_end: float = 0.05, executor=None,
+                  progress=None) -> list[dict]:
     """The PID example's metrics for every alpha, variant and PD (``None``: ideal; a factor of ``omega_t``).
 
     Each row is :func:`converged_response`; ``executor`` (any ``concurrent.futures.Executor``)
-    runs the rows in parallel.
+    runs the rows in parallel; ``progress`` is called with each row as it is done.
     """
     jobs = [(a, v, None if f is None else float(f) * params.omega_t) for a in alphas for v in variants
             for f in pd_poles]
+    rows = []
     if executor is None:
-        return [converged_response(a, v, wf, t_end, params=params) for a, v, wf in jobs]
+        for a, v, wf in jobs:
+            rows.append(converged_response(a, v, wf, t_end, params=params))
+            if progress:
+                progress(rows[-1])
+        return rows
     futures = [executor.submit(converged_response, a, v, wf, t_end, params=params) for a, v, wf in jobs]
-    return [f.result() for f in futures]
+    for fut in futures:
+        rows.append(fut.result())
+        if progress:
+            progress(rows[-1])
+    return rows
 
 
 __all__ = ["OMEGA_C", "ALPHAS", "DEFAULT_STEP", "PIDParameters", "StepResponse", "step_response",

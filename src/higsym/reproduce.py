@@ -105,6 +105,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
         print(f"[{step}] {msg}", flush=True)
 
     def run(title: str, fn: Callable[[], list[str]]) -> None:
+        print(f"    {title} ...", flush=True)
         t0 = time.perf_counter()
         names = fn()
         written[title] = names
@@ -157,8 +158,12 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
 
         from .closedloop import metrics_table
 
+        def row_done(r):
+            print(f"    alpha = {r['alpha']:g}, {r['variant']}, PD {r['pd']}: overshoot {r['overshoot_pct']:.2f} %",
+                  flush=True)
+
         with ProcessPoolExecutor(max_workers=2) as pool:
-            rows = metrics_table(pd_poles=pd_poles, executor=pool)
+            rows = metrics_table(pd_poles=pd_poles, executor=pool, progress=row_done)
         return _write_table(outdir, "pid_metrics", tuple(rows[0]), [tuple(r.values()) for r in rows],
                             "PID example (Section IV): unit-step metrics, 2 % settling band, t_end = 0.05 s; "
                             "both variants; ideal PD and proper PDs (1 + s/omega_d)/(1 + s/omega_f); each row's "
