@@ -218,7 +218,7 @@ def pd_pole_study(alpha: Any, factors=(10, 30, 100, 300, 1000), variant: str = "
 
 
 def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, t_end: float = 0.05,
-                       tol: float = 1e-3, refinements: int = 3, params: PIDParameters = PIDParameters()) -> dict:
+                       tol: float = 1e-3, refinements: int = 4, params: PIDParameters = PIDParameters()) -> dict:
     """One row of :func:`metrics_table`: the step halved until overshoot and settling time change by < ``tol``.
 
     Starts at :data:`DEFAULT_STEP` (ideal PD) or :func:`proper_pd_step`; at most ``refinements``
