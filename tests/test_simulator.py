@@ -136,7 +136,7 @@ def test_causal_method_approaches_periodic_steady_state():
     causal = simulate(m, t, e, method="causal")
     periodic = simulate(m, t[:n], e[:n], periods=periods)
     d = np.abs(causal.u - periodic.u).reshape(periods, n).max(axis=1)
-    assert d[-1] < 0.5 * d[1] and d[-1] < 0.05  # the GL memory transient decays
+    assert d[-1] < 0.5 * d[1] and d[-1] < 0.05  # the causal memory transient decays
 
 
 @pytest.mark.parametrize("bad,match", [
