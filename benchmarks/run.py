@@ -126,6 +126,17 @@ def bench_gamma(dps=1000) -> tuple[str, str]:
     return f"gamma at {dps} digits (closed form)", f"{t * 1e3:.2f} ms"
 
 
+def bench_dps_bound() -> tuple[str, str]:
+    """gamma and one (a_1, b_1), (a_3, b_3) pair at the largest dps allowed (the bound's reason)."""
+    from higsym import FractionalHIGS
+    from higsym._params import MAX_DPS
+
+    m = FractionalHIGS("0.68", 1, 1)
+    tg = _best(lambda: m.switching_angle(100, dps=MAX_DPS), repeat=1)
+    tc = _best(lambda: m.coefficients([1, 3], 100, dps=MAX_DPS), repeat=1)
+    return f"at MAX_DPS = {MAX_DPS} digits: gamma, and (a_n, b_n) for n = 1, 3", f"{tg:.2f} s, {tc:.2f} s"
+
+
 def bench_accuracy() -> tuple[str, str]:
     """Worst float64 error against mpmath over a hostile grid, relative to |N_1|."""
     from higsym import coefficients
@@ -219,6 +230,7 @@ def main(argv=None) -> int:
     rows = [bench_import(), bench_derivation(), *bench_float64(), bench_mp(), bench_gamma()]
     if not ns.quick:
         rows.append(bench_accuracy())
+        rows.append(bench_dps_bound())
         rows += bench_simulator_convergence()
         rows.append(bench_gl_order())
         rows += bench_architectures()

@@ -31,6 +31,7 @@ def test_harmonics_csv(capsys):
     (["gamma", "--alpha", "0.5", "--omega-h", "-1", "--k-h", "1", "--omega", "1"], "omega_h"),
     (["gamma", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "nan"], "omega"),
     (["gamma", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "1", "--dps", "0"], "dps"),
+    (["gamma", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "1", "--dps", "1000000"], "10000"),
     (["harmonics", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "1", "--n-max", "0"], "n_max"),
     (["gamma", "--alpha", "0.5"], "required"),
 ])

@@ -95,14 +95,19 @@ def check_harmonic(value: Any) -> np.ndarray:
     return np.asarray(out, dtype=np.int64).reshape(np.shape(arr))
 
 
+#: the largest ``dps``: at 10000 digits gamma takes 0.4 s and a pair (a_n, b_n) 0.9 s on 2 cores
+#: (``benchmarks/run.py``), at 20000 already 1.4 s and 3.5 s
+MAX_DPS = 10000
+
+
 def check_dps(dps: Any) -> int | None:
-    """``None`` (float64) or a positive int number of decimal digits."""
+    """``None`` (float64) or an int number of decimal digits, ``1 <= dps <= MAX_DPS``."""
     if dps is None:
         return None
     if isinstance(dps, bool) or not isinstance(dps, (Integral, np.integer)):
         raise TypeError(f"dps must be None or a positive integer; got {_describe(dps)}")
-    if dps < 1:
-        raise ValueError(f"dps must be a positive integer (dps >= 1); got {_describe(dps)}")
+    if not (1 <= dps <= MAX_DPS):
+        raise ValueError(f"dps must be an integer in [1, {MAX_DPS}]; got {_describe(dps)}")
     return int(dps)
 
 
