@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from . import _params
-from .loop import relative_change, rise_time, settling_time
+from .loop import halve_until_converged, rise_time, settling_time
 from .model import ALPHAS
 
 OMEGA_C = 200 * math.pi
@@ -182,12 +182,15 @@ def linear_reference(t: np.ndarray, params: PIDParameters = PIDParameters()) -> 
 def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.05, variant: str = "paper",
                       memory: str = "compressed") -> dict:
     """Relative change of overshoot and settling time when the step is halved."""
-    r1 = step_response(alpha, t_end, step, variant=variant, memory=memory)
-    r2 = step_response(alpha, t_end, step / 2, variant=variant, memory=memory)
-    rel = relative_change
+    _, _, change, _ = halve_until_converged(
+        lambda hh: step_response(alpha, t_end, hh, variant=variant, memory=memory), step, _compared, 0.0, 0)
     return {"alpha": float(alpha), "step": step, "variant": variant,
-            "overshoot_change": rel(r1.overshoot, r2.overshoot),
-            "settling_time_change": rel(r1.settling_time, r2.settling_time)}
+            "overshoot_change": change["overshoot"], "settling_time_change": change["settling_time"]}
+
+
+def _compared(r: StepResponse) -> dict:
+    """The metrics a step study compares."""
+    return {"overshoot": r.overshoot, "settling_time": r.settling_time}
 
 
 def proper_pd_step(omega_f: float) -> float:
@@ -226,19 +229,15 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     """
     wf = None if omega_f is None else float(omega_f)
     h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
-    rel = relative_change  # 0 where both settling times are inf (not settled within t_end at either step)
-    coarse = step_response(alpha, t_end, h, params, variant=variant, omega_f=wf)
-    for k in range(refinements + 1):
-        fine = step_response(alpha, t_end, h / 2, params, variant=variant, omega_f=wf)
-        changes = (rel(coarse.overshoot, fine.overshoot), rel(coarse.settling_time, fine.settling_time))
-        if max(changes) <= tol or k == refinements:
-            break
-        coarse, h = fine, h / 2
+    # relative_change is 0 where both settling times are inf (not settled within t_end at either step)
+    fine, hf, change, converged = halve_until_converged(
+        lambda hh: step_response(alpha, t_end, hh, params, variant=variant, omega_f=wf), h, _compared, tol,
+        refinements)
     return {"alpha": float(alpha), "variant": variant,
-            "pd": "ideal" if wf is None else f"{wf / params.omega_t:g} omega_t", "step_s": h / 2,
+            "pd": "ideal" if wf is None else f"{wf / params.omega_t:g} omega_t", "step_s": hf,
             "overshoot_pct": fine.overshoot, "rise_time_s": fine.rise_time, "settling_time_s": fine.settling_time,
-            "peak_control": fine.peak_control, "overshoot_change": changes[0], "settling_time_change": changes[1],
-            "converged": max(changes) <= tol}
+            "peak_control": fine.peak_control, "overshoot_change": change["overshoot"],
+            "settling_time_change": change["settling_time"], "converged": converged}
 
 
 def metrics_table(alphas=ALPHAS, variants=("paper", "projection"), pd_poles=(None, 10.0, 100.0),

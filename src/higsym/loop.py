@@ -239,6 +239,21 @@ def relative_change(a: float, b: float) -> float:
     return abs(a - b) / abs(b) if b and math.isfinite(b) else math.inf
 
 
+def halve_until_converged(run, h: float, metrics, tol: float, refinements: int):
+    """Run at ``h`` and ``h/2``, halving again (at most ``refinements`` times) until every entry of
+    ``metrics(result)`` changes by at most ``tol``; returns ``(finer result, its step, changes, converged)``."""
+    coarse = run(h)
+    for k in range(refinements + 1):
+        fine = run(h / 2)
+        m1, m2 = metrics(coarse), metrics(fine)
+        change = {key: relative_change(m1[key], m2[key]) for key in m1}
+        converged = all(c <= tol for c in change.values())
+        if converged or k == refinements:
+            break
+        coarse, h = fine, h / 2
+    return fine, h / 2, change, converged
+
+
 def _crossing(t, y, level):
     i = int(np.argmax(y >= level))
     if y[i] < level:
@@ -435,13 +450,13 @@ class Loop:
             (``h*max|lambda| > 0.5``), measurement noise through an improper ``pre``.
         """
         from .timedomain.events import check_variant
+        from .timedomain.memory import check_memory
         from .timedomain.operators import check_samples
 
         check_variant(variant)
         if hold not in HOLDS:
             raise ValueError(f"hold must be one of {HOLDS}; got {hold!r}")
-        if memory not in ("full", "compressed"):
-            raise ValueError(f"memory must be one of ('full', 'compressed'); got {memory!r}")
+        check_memory(memory)
         t = np.asarray(t, dtype=float)
         sig = {}
         for name, x in (("r", r), ("d", d), ("n", n)):
@@ -517,16 +532,8 @@ class Loop:
             t = np.arange(count) * hh
             return self.simulate(t, **make_signals(t), **options)
 
-        coarse = run(h)
-        for k in range(refinements + 1):
-            fine = run(h / 2)
-            m1, m2 = coarse.metrics(), fine.metrics()
-            change = {key: relative_change(m1[key], m2[key]) for key in m1}
-            converged = all(c <= tol for c in change.values())
-            if converged or k == refinements:
-                break
-            coarse, h = fine, h / 2
-        fine.convergence = {"step": h / 2, "compared_with_step": h, "relative_change": change, "tolerance": tol,
+        fine, hf, change, converged = halve_until_converged(run, h, LoopResponse.metrics, tol, refinements)
+        fine.convergence = {"step": hf, "compared_with_step": 2 * hf, "relative_change": change, "tolerance": tol,
                             "converged": converged}
         return fine
 
@@ -692,4 +699,4 @@ def pid_loop(alpha: Any, omega_f: float | None = None, omega_c: float = 200 * ma
 
 
 __all__ = ["Loop", "LoopResponse", "CircleCriterion", "circle_criterion", "hosidf_frd", "pid_loop", "HOLDS",
-           "relative_change", "rise_time", "settling_time"]
+           "halve_until_converged", "relative_change", "rise_time", "settling_time"]
