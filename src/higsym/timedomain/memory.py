@@ -210,11 +210,16 @@ class CompressedMemory(_Memory):
 MEMORIES = {"full": FullMemory, "compressed": CompressedMemory}
 
 
-def make_memory(kind: str, nu: float, decay: float, h: float, steps: int, scale: float = 1.0, **options):
-    """A :class:`FullMemory` (``kind="full"``) or :class:`CompressedMemory` (``"compressed"``)."""
+def check_memory(kind: str) -> str:
+    """``kind`` if it names a memory (``"full"``, ``"compressed"``); otherwise a ``ValueError``."""
     if kind not in MEMORIES:
         raise ValueError(f"memory must be one of {tuple(MEMORIES)}; got {kind!r}")
-    return MEMORIES[kind](nu, decay, h, steps, scale, **options)
+    return kind
 
 
-__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "exponential_sum", "make_memory"]
+def make_memory(kind: str, nu: float, decay: float, h: float, steps: int, scale: float = 1.0, **options):
+    """A :class:`FullMemory` (``kind="full"``) or :class:`CompressedMemory` (``"compressed"``)."""
+    return MEMORIES[check_memory(kind)](nu, decay, h, steps, scale, **options)
+
+
+__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "check_memory", "exponential_sum", "make_memory"]

@@ -28,7 +28,7 @@ from .events import (
     initial_output,
     terms_at_end,
 )
-from .memory import make_memory
+from .memory import check_memory, make_memory
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U, check_element
 
 
@@ -84,10 +84,9 @@ class Stepper:
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 2:
             raise ValueError(f"steps must be an integer >= 2; got {steps!r}")
         self.h, self.steps = h, int(steps)
+        check_memory(memory)
         self.memory = (make_memory(memory, self.alpha, 0.0, h, self.steps, **memory_options)
                        if 0 < self.alpha < 1 else None)
-        if self.memory is None and memory not in ("full", "compressed"):
-            raise ValueError(f"memory must be one of ('full', 'compressed'); got {memory!r}")
         self.impulse = float(impulse)
         if not math.isfinite(self.impulse):
             raise ValueError(f"impulse must be finite; got {impulse}")
