@@ -73,7 +73,15 @@ def _sign(x: float, tol: float) -> int:
 def upper_stay(s: float, r: float, edot: float, k_h: float, paper: bool) -> float:
     """Positive while the output stays on ``u = k_h*e`` (lobe sign ``s``): eq. ``eq:zeroset2``."""
     g = s * (r - k_h * edot)
-    return max(g, -s * r) if paper else g
+    return max(g, opposing(s, r)) if paper else g
+
+
+def opposing(s: float, r: float) -> float:
+    """Positive while ``D^{1-alpha}(e)*e < 0`` (lobe sign ``s``, ``r = omega_h*D^{1-alpha}(e)``).
+
+    The condition that keeps the output on ``u = 0`` (``F_3``), and the second condition of ``F_2``.
+    """
+    return -s * r
 
 
 def decide_at_zero(s: int, r: float, edot: float, k_h: float, tol_r: float) -> int:
@@ -101,7 +109,7 @@ def initial_mode(e: float, edot: float, u: float, r: float, k_h: float, paper: b
         return decide_at_zero(_sign(edot, tol_r), r, edot, k_h, tol_r)
     if abs(u - k_h * e) <= tol_u and upper_stay(s, r, edot, k_h, paper) > 0:
         return UPPER_GAIN
-    if abs(u) <= tol_u and -s * r > 0:
+    if abs(u) <= tol_u and opposing(s, r) > 0:
         return LOWER_GAIN
     return INTEGRATOR
 
@@ -198,11 +206,20 @@ def causal_terms(alpha: float, omega_h: float, kink: float, step: float = 0.0) -
     interval, the input being at rest before it): ``omega_h*kink*tau**(1+alpha)/Gamma(2+alpha)``.
     ``step``: ``e(t0)`` on the first interval: ``omega_h*step*tau**alpha/Gamma(1+alpha)``.
     """
-    g1, g2 = _gammas(alpha)
-    terms = ((omega_h * kink * g2, 1 + alpha, 0.0),) if kink else ()
+    terms = ((kink_coefficient(alpha, omega_h, kink), 1 + alpha, 0.0),) if kink else ()
     if step:
-        terms += ((omega_h * step * g1, alpha, 0.0),)
+        terms += ((step_coefficient(alpha, omega_h, step), alpha, 0.0),)
     return terms
+
+
+def kink_coefficient(alpha: float, omega_h: float, kink):
+    """``C`` of the term ``C*tau**(1+alpha)`` that a change of slope ``kink`` puts into ``J`` (floats or arrays)."""
+    return omega_h * kink * _gammas(alpha)[1]
+
+
+def step_coefficient(alpha: float, omega_h: float, step):
+    """``C`` of the term ``C*tau**alpha`` that a step ``e(t0)`` from rest puts into ``J``."""
+    return omega_h * step * _gammas(alpha)[0]
 
 
 @functools.lru_cache(maxsize=64)
@@ -269,7 +286,7 @@ def advance(mode: int, u: float, iv: Interval, k_h: float, paper: bool,
         elif mode == UPPER_GAIN:
             if upper_stay(s1, iv.r1, iv.d1, k_h, paper) > 0 and upper_stay(s1, iv.r0, iv.d0, k_h, paper) > 0:
                 return mode, k_h * e1, False
-        elif -s1 * iv.r1 > 0 and -s1 * iv.r0 > 0:
+        elif opposing(s1, iv.r1) > 0 and opposing(s1, iv.r0) > 0:
             return mode, 0.0, False
     return _advance_with_events(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, t0, events)
 
@@ -329,7 +346,7 @@ def _advance_with_events(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, t0, event
                 continue
             u = k_h * iv.E(tau) if face == UPPER_GAIN else 0.0
             stays = (upper_stay(s, iv.R(tau), iv.Ed(tau), k_h, paper) if face == UPPER_GAIN
-                     else -s * iv.R(tau)) > 0
+                     else opposing(s, iv.R(tau))) > 0
             if stays:
                 switch(tau, face)
             a = tau
@@ -338,7 +355,7 @@ def _advance_with_events(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, t0, event
             g = lambda tau: upper_stay(s, iv.R(tau), iv.Ed(tau), k_h, paper)  # noqa: E731
             on_face = lambda tau: k_h * iv.E(tau)  # noqa: E731
         else:
-            g = lambda tau: -s * iv.R(tau)  # noqa: E731
+            g = lambda tau: opposing(s, iv.R(tau))  # noqa: E731
             on_face = lambda tau: 0.0  # noqa: E731
         ga, gb = g(a), g(b)
         if ga > 0 and gb > 0:
@@ -415,6 +432,6 @@ def region(e: float, edot: float, u: float, D: float, omega_h: float, k_h: float
 
 
 __all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "advance",
-           "causal_terms", "terms_at_end",
-           "check_variant", "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "region",
-           "upper_stay"]
+           "causal_terms", "kink_coefficient", "step_coefficient", "terms_at_end",
+           "check_variant", "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "opposing",
+           "region", "upper_stay"]

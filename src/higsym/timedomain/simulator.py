@@ -25,12 +25,23 @@ they occur (no pass over the rest of the record).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .events import INTEGRATOR, LOWER_GAIN, UPPER_GAIN, Interval, advance, check_variant, initial_mode, initial_output
+from .events import (
+    INTEGRATOR,
+    LOWER_GAIN,
+    UPPER_GAIN,
+    Interval,
+    advance,
+    check_variant,
+    graze_tolerance,
+    initial_mode,
+    initial_output,
+    kink_coefficient,
+    step_coefficient,
+)
 from .operators import PeriodicSignal, causal_integral_and_rate, check_samples
 
 METHODS = ("periodic", "causal")
@@ -115,10 +126,10 @@ def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method
     J, r = omega_h * Jm, omega_h * rm
     out = dict(t=t, e=e, J=J, J0=J[:-1], J1=J[1:].copy(), d0=slope, d1=slope, r0=r[:-1].copy(), r1=r[1:].copy())
     if alpha < 1:
-        kink = omega_h * np.diff(slope, prepend=0.0) / math.gamma(2 + alpha)
+        kink = kink_coefficient(alpha, omega_h, np.diff(slope, prepend=0.0))
         out["J1"] -= kink * h ** (1 + alpha)
         out["r1"] -= kink * (1 + alpha) * h**alpha
-        step = omega_h * float(e[0]) / math.gamma(1 + alpha)
+        step = step_coefficient(alpha, omega_h, float(e[0]))
         out["J1"][0] -= step * h**alpha
         out["r1"][0] -= step * alpha * h ** (alpha - 1)
         if step:
@@ -150,8 +161,8 @@ def run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, 
     first_terms = tuple(term for term in first_terms if term[0])
     iv0 = Interval(h, e0, float(e[1]), float(d0[0]), float(data["d1"][0]), float(data["J0"][0]),
                    float(data["J1"][0]), float(r0[0]), float(data["r1"][0]), 0.0, first_terms)
-    mode = initial_mode(e0, iv0.d0, u, iv0.r0 if np.isfinite(r0[0]) or first_terms else np.sign(e0) * np.inf,
-                        k_h, paper, tol_e, tol_u, tol_r)
+    # a rate unbounded at t0 (a step into alpha < 1) is the first interval's step term, read near t0
+    mode = initial_mode(e0, iv0.d0, u, iv0.r0, k_h, paper, tol_e, tol_u, tol_r)
     events = [(float(t[0]), mode)]
     u_out = np.empty(n)
     m_out = np.empty(n, dtype=np.int8)
@@ -161,7 +172,7 @@ def run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, 
     kl = kink.tolist() if kink is not None else None
     if linear:
         gz = np.zeros(n - 1)
-        gz[1:] = (k_h * np.abs(np.diff(e, 2)) + np.abs(np.diff(J, 2))) / 4  # = events.graze_tolerance
+        gz[1:] = graze_tolerance(k_h, e[:-2], e[1:-1], e[2:], J[:-2], J[1:-1], J[2:])
         gzl = gz.tolist()
     else:
         gzl = [0.0] * (n - 1)
