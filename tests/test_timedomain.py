@@ -310,3 +310,20 @@ def test_causal_rate_against_mpmath():
 def test_bad_input(call, error, match):
     with pytest.raises(error, match=match):
         call()
+
+
+def test_a_subnormal_alpha_runs():
+    """1/Gamma(alpha) is taken as alpha/Gamma(alpha + 1): no overflow for alpha near 1e-311 (found by hypothesis)."""
+    import warnings
+
+    m = FractionalHIGS(2.225073858507e-311, 1.0, 1.0)
+    t = np.linspace(0, 20, 1601)
+    e = 1e-17 + np.sin(t)  # a tiny step at t0: the term 1/Gamma(alpha) multiplies it
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sim = simulate(m, t, e, method="causal")
+        stp = Stepper(m, t[1] - t[0], t.size, memory="full", impulse=1e-3)
+        u = [stp.step(x) for x in e]
+    assert np.all(np.isfinite(sim.u)) and np.all(np.isfinite(u))
+    # alpha -> 0 is the gain min(omega_h, k_h): u = e (here omega_h = k_h)
+    np.testing.assert_allclose(sim.u, sim.e, atol=1e-9)

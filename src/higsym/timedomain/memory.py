@@ -24,9 +24,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import gamma as gamma_fn
 
-from .operators import hat_weights, product_weights
+from .operators import hat_weights, product_weights, reciprocal_gamma
 
 
 def _check(nu: float, decay: float, h: float, steps: int) -> tuple[float, float, float, int]:
@@ -57,7 +56,7 @@ class _Memory:
     def kernel(self, tau: float) -> float:
         if tau <= 0:
             return math.inf
-        return self.scale * math.exp((self.nu - 1) * math.log(tau) - self.decay * tau) / math.gamma(self.nu)
+        return self.scale * math.exp((self.nu - 1) * math.log(tau) - self.decay * tau) * reciprocal_gamma(self.nu)
 
 
 class FullMemory(_Memory):
@@ -108,7 +107,7 @@ def exponential_sum(nu: float, tau_min: float, tau_max: float, rel_tol: float = 
     nu = float(nu)
     c = math.sin(math.pi * nu) / math.pi
     taus = np.geomspace(tau_min, tau_max, points)
-    exact = np.exp((nu - 1) * np.log(taus)) / gamma_fn(nu)
+    exact = np.exp((nu - 1) * np.log(taus)) * reciprocal_gamma(nu)
     step, margin = 0.6, 12.0
     for _ in range(40):
         x_hi = math.log(50.0 / tau_min)

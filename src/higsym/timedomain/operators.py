@@ -23,6 +23,11 @@ from scipy.special import gamma as gamma_fn
 from scipy.special import gammainc
 
 
+def reciprocal_gamma(nu: float) -> float:
+    """``1/Gamma(nu) = nu/Gamma(nu + 1)`` for ``nu > 0``: finite where ``Gamma(nu)`` overflows (nu below ~1e-308)."""
+    return float(nu) / float(gamma_fn(float(nu) + 1.0))
+
+
 def check_order(order: float) -> float:
     q = float(order)
     if not (0.0 <= q <= 1.0):
@@ -173,7 +178,7 @@ def causal_integral_and_rate(x, h: float, alpha: float) -> tuple[np.ndarray, np.
     rate[0] = 0.0
     if x[0] != 0:
         with np.errstate(divide="ignore"):
-            rate += x[0] * np.power(h * np.arange(x.size), a - 1) / gamma_fn(a)
+            rate += x[0] * np.power(h * np.arange(x.size), a - 1) * reciprocal_gamma(a)
     return J, rate
 
 
@@ -217,7 +222,7 @@ def product_weights(order: float, decay: float, h: float, count: int, nodes: int
     s = (x + 1) / 2  # nodes on [0, 1]
     k = np.arange(1, count)[:, None]
     tau = (k + s[None, :]) * h
-    g = np.exp((nu - 1) * np.log(tau) - lam * tau) / gamma_fn(nu)
+    g = np.exp((nu - 1) * np.log(tau) - lam * tau) * reciprocal_gamma(nu)
     A = np.empty(count)
     B = np.empty(count)
     A[1:] = (g * wq[None, :]).sum(axis=1) * h / 2
@@ -242,4 +247,5 @@ def hat_weights(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["PeriodicSignal", "causal_integral_and_rate", "spectral_derivative", "grunwald_weights",
-           "grunwald_letnikov", "product_weights", "hat_weights", "check_samples", "check_order", "check_causal"]
+           "grunwald_letnikov", "product_weights", "hat_weights", "check_samples", "check_order", "check_causal",
+           "reciprocal_gamma"]

@@ -29,6 +29,7 @@ from .events import (
     terms_at_end,
 )
 from .memory import check_memory, make_memory
+from .operators import reciprocal_gamma
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U, check_element
 
 
@@ -93,7 +94,8 @@ class Stepper:
         if self.impulse and self.alpha == 0:
             raise ValueError("impulse is not allowed for alpha = 0: that element passes an impulse to its output, "
                              "which a sampled output cannot carry; take it analytically in the linear part")
-        self._C = self.omega_h * self.impulse / math.gamma(self.alpha) if self.impulse and self.alpha < 1 else 0.0
+        self._C = (self.omega_h * self.impulse * reciprocal_gamma(self.alpha)
+                   if self.impulse and self.alpha < 1 else 0.0)
         self.u0 = None if u0 is None else float(u0)
         self.scale_e = float(scale) if scale is not None else 0.0
         self.scale_r = 0.0
