@@ -132,30 +132,22 @@ class _ElementRunner:
         from .timedomain.stepper import Stepper
 
         self.kind, self.h = kind, h
-        self.filter = None
-        self.analytic = None  # an analytic addition to w, a function of the sample index
         self.passed = 0.0
-        if kind == "fractional":
-            core, weight = element, 1.0
-        elif kind == "generalized":
-            core, weight = element.core, 1.0
-            self.filter = StreamingLowPass(1 - float(element.alpha), float(element.omega_r), h, steps, memory=memory)
-        else:
-            core, weight = element.core, float(element.beta)
-            self.lp = StreamingLowPass(1.0, float(element.omega_r), h, steps)
+        core = element if kind == "fractional" else element.core
+        self.weight = float(element.beta) if kind == "parallel" else 1.0
         alpha, omega_h, k_h = core.float_params
-        self.weight = weight
-        self.core = Stepper(core, h, steps, variant=variant, memory=memory,
-                            impulse=impulse if alpha > 0 else 0.0)
-        wr = float(element.omega_r) if kind != "fractional" else 0.0
+        self.core = Stepper(core, h, steps, variant=variant, memory=memory, impulse=impulse if alpha > 0 else 0.0)
         core_passes = impulse * min(omega_h, k_h) if alpha == 0 else 0.0
+        # architecture a filters the core's output, b its own input beside beta*core: a low-pass of order 1 - alpha
+        # or 1 (order 1 whenever an impulse reaches it); its response to that impulse is taken in closed form
+        self.filter, self.filter_impulse, self.omega_r = None, 0.0, 0.0
         if kind == "fractional":
             self.passed = core_passes
-        elif kind == "generalized" and core_passes:  # (1 + s/omega_r)**-1 of the impulse
-            self.analytic = lambda j: core_passes * wr * math.exp(-wr * j * h)
-        elif kind == "parallel" and impulse:
-            c = (1 - weight) * impulse
-            self.analytic = lambda j: c * wr * math.exp(-wr * j * h)
+        else:
+            self.omega_r = float(element.omega_r)
+            order = 1 - float(element.alpha) if kind == "generalized" else 1.0
+            self.filter = StreamingLowPass(order, self.omega_r, h, steps, memory=memory)
+            self.filter_impulse = core_passes if kind == "generalized" else (1 - self.weight) * impulse
 
     @property
     def mode(self) -> int:
@@ -166,9 +158,9 @@ class _ElementRunner:
         if self.kind == "generalized":
             w = self.filter.push(w)
         elif self.kind == "parallel":
-            w += (1 - self.weight) * self.lp.push(v)
-        if self.analytic is not None:
-            w += self.analytic(j)
+            w += (1 - self.weight) * self.filter.push(v)
+        if self.filter_impulse:  # (1 + s/omega_r)**-1 of the impulse c: c*omega_r*exp(-omega_r*t)
+            w += self.filter_impulse * self.omega_r * math.exp(-self.omega_r * j * self.h)
         return w
 
 
