@@ -207,6 +207,12 @@ def _split(model):
     raise TypeError(f"model must be a GeneralizedHIGS or a ParallelHIGS; got {type(model).__name__}")
 
 
+def _output(u_core, e, beta, filt):
+    """The architecture's output from its core's output and its input: a filters the core's
+    output; b adds ``(1 - beta)`` times its filtered input to ``beta`` times the core's."""
+    return filt(u_core) if beta is None else beta * u_core + (1 - beta) * filt(e)
+
+
 def simulate_architecture(model, t, e, method: str = "periodic", variant: str = "paper", periods: int = 1):
     """Architecture a or b in the time domain: the core simulated, then its linear filter.
 
@@ -226,16 +232,16 @@ def simulate_architecture(model, t, e, method: str = "periodic", variant: str = 
     core, order, wr, beta = _split(model)
     sim = simulate(core, t, e, method=method, variant=variant, periods=periods)
     h = float(sim.t[1] - sim.t[0])
-    source = sim.u if beta is None else sim.e
     if method == "periodic":
         M = sim.t.size // periods
-        k = np.fft.rfftfreq(M, d=h) * 2 * np.pi
-        filt = (1 + 1j * k / wr) ** -order
-        y = np.tile(np.fft.irfft(np.fft.rfft(source[-M:]) * filt, n=M), periods)
+        response = (1 + 1j * np.fft.rfftfreq(M, d=h) * 2 * np.pi / wr) ** -order
+
+        def filt(x):  # the exact periodic steady state, one period's harmonics at a time
+            return np.tile(np.fft.irfft(np.fft.rfft(x[-M:]) * response, n=M), periods)
     else:
-        y = fractional_low_pass(source, h, order, wr)
-    u = y if beta is None else beta * sim.u + (1 - beta) * y
-    return replace(sim, u=u, core_output=sim.u)
+        def filt(x):
+            return fractional_low_pass(x, h, order, wr)
+    return replace(sim, u=_output(sim.u, sim.e, beta, filt), core_output=sim.u)
 
 
 def architecture_harmonics(model, omega: float, n_max: int, samples_per_period: int = 4096, settle: float = 30.0,
@@ -264,10 +270,8 @@ def architecture_harmonics(model, omega: float, n_max: int, samples_per_period: 
     u_core = core_sim.u[-M:]
     periods = int(np.ceil(settle / (wr * T))) + 1
     h = T / M
-    if beta is None:  # architecture a: the filter acts on the HIGS output
-        y = fractional_low_pass(np.tile(u_core, periods), h, order, wr)
-    else:  # architecture b: beta*HIGS + (1 - beta)*low-pass filter of the input
-        y = beta * np.tile(u_core, periods) + (1 - beta) * fractional_low_pass(np.tile(e, periods), h, 1.0, wr)
+    y = _output(np.tile(u_core, periods), np.tile(e, periods), beta,
+                lambda x: fractional_low_pass(x, h, order, wr))
     last, prev = y[-M:], y[-2 * M:-M]
     change = float(np.max(np.abs(last - prev)) / max(np.max(np.abs(last)), 1e-300))
     n = np.arange(1, n_max + 1)
