@@ -34,11 +34,7 @@ def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
 
 def _named(exc: OSError, path: Path) -> OSError:
     """The error with the user's path in it (not the temporary file's): one line for the CLI."""
-    out = OSError(exc.errno, exc.strerror or str(exc), str(path)) if exc.errno else OSError(str(exc))
-    out.user_path = str(path)
-    if not exc.errno:
-        out.strerror = str(exc)
-    return out
+    return OSError(exc.errno, exc.strerror or str(exc), str(path))
 
 
 __all__ = ["atomic_write"]

@@ -160,8 +160,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ns = build_parser().parse_args(argv)
         return ns.func(ns)
     except OSError as exc:
-        where = getattr(exc, "user_path", None) or exc.filename
-        reason = exc.strerror or str(exc)
+        where, reason = exc.filename, exc.strerror or str(exc)
         print(f"higsym: error: cannot write {where}: {reason}" if where else f"higsym: error: {reason}",
               file=sys.stderr)
         return 2
