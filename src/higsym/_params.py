@@ -116,6 +116,101 @@ def check_dps(dps: Any) -> int | None:
     return int(dps)
 
 
+def check_integer(name: str, value: Any, low: int, high: int | None = None, *, high_open: bool = False,
+                  multiple_of: int | None = None) -> int:
+    """An int ``low <= value <= high`` (``< high`` when ``high_open``), optionally a multiple of ``multiple_of``.
+
+    Booleans and non-integral numbers are refused with an :class:`IntegerRequired` that names the range.
+    """
+    if high is None:
+        allowed = f"an integer >= {low}"
+    else:
+        allowed = f"an integer in [{low}, {high}{')' if high_open else ']'}"
+    if multiple_of is not None:
+        allowed += f" and a multiple of {multiple_of}"
+    if isinstance(value, bool) or not isinstance(value, (Integral, np.integer)):
+        raise IntegerRequired(f"{name} must be {allowed}; got {_describe(value)}")
+    v = int(value)
+    if v < low or (high is not None and (v >= high if high_open else v > high)) or (multiple_of and v % multiple_of):
+        raise ValueError(f"{name} must be {allowed}; got {_describe(value)}")
+    return v
+
+
+def check_choice(name: str, value: Any, choices) -> Any:
+    """``value`` if it is one of ``choices``; otherwise a ``ValueError`` that lists them."""
+    choices = tuple(choices)
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(map(repr, choices))}; got {_describe(value)}")
+    return value
+
+
+#: the two readings of the model (docs/conventions.md, "The model"): the paper's regions as printed,
+#: or the projection form
+VARIANTS = ("paper", "projection")
+
+
+def check_variant(variant: Any) -> bool:
+    """``True`` for ``"paper"``, ``False`` for ``"projection"``; anything else is refused."""
+    return check_choice("variant", variant, VARIANTS) == "paper"
+
+
+def check_finite_scalar(name: str, value: Any) -> float:
+    """A finite real scalar as a float."""
+    if np.ndim(value) != 0:
+        raise TypeError(f"{name} must be a scalar; got {_describe(value)}")
+    x = _scalar_to_float(name, value)
+    if not np.isfinite(x):
+        raise ValueError(f"{name} must be finite; got {_describe(value)}")
+    return x
+
+
+def check_step(h: Any) -> float:
+    """A sampling step: positive and finite."""
+    return check_positive_scalar("h", h)
+
+
+def check_causal(x: Any, h: Any) -> np.ndarray:
+    """Finite samples ``x`` on a positive, finite step ``h`` (the causal operators' input)."""
+    x = as_float_array("x", x)
+    if not np.all(np.isfinite(x)):
+        first = int(np.flatnonzero(~np.isfinite(x.ravel()))[0])
+        raise ValueError(f"x must be finite; got a non-finite sample at index {first}")
+    check_step(h)
+    return x
+
+
+def check_samples(t: Any, x: Any, name: str = "e") -> tuple[np.ndarray, np.ndarray, float]:
+    """A uniform, strictly increasing time grid ``t`` and finite samples ``x`` of equal length, with the step."""
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if t.ndim != 1 or t.size < 4:
+        raise ValueError(f"t must be a 1-D array of at least 4 samples; got shape {t.shape}")
+    if x.shape != t.shape:
+        raise ValueError(f"{name} must have the same length as t ({t.size}); got shape {x.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t must be finite; got non-finite samples")
+    if not np.all(np.isfinite(x)):
+        first = int(np.flatnonzero(~np.isfinite(x))[0])
+        raise ValueError(f"{name} must be finite; got non-finite samples at index {first}")
+    dt = np.diff(t)
+    if not np.all(dt > 0):
+        raise ValueError("t must be strictly increasing")
+    h = (t[-1] - t[0]) / (t.size - 1)
+    if np.max(np.abs(dt - h)) > 1e-9 * h:
+        raise ValueError("t must be uniformly spaced for this method")
+    return t, x, float(h)
+
+
+def check_fractional_higs(model: Any, where: str = "model") -> tuple[float, float, float]:
+    """The float parameters ``(alpha, omega_h, k_h)`` of a fractional-order HIGS, or a ``TypeError``."""
+    from .model import FractionalHIGS
+
+    if not isinstance(model, FractionalHIGS):
+        raise TypeError(f"{where} must be a FractionalHIGS (or HIGS); got {type(model).__name__}. The generalized "
+                        "architectures have their own .simulate and go through higsym.simulated_harmonics")
+    return model.float_params
+
+
 def to_mpf(name: str, value: Any) -> mpmath.mpf:
     """``value`` exactly as given (``"0.68"`` is decimal 0.68): numbers at the current mpmath precision,
     strings and decimals at the precision of their digits when that is higher, so that no digit
@@ -170,5 +265,6 @@ def finite_or_raise(what: str, arr: np.ndarray) -> np.ndarray:
 __all__ = [
     "as_float_array", "check_positive", "check_alpha", "check_fraction", "check_positive_scalar",
     "check_harmonic", "check_dps", "check_model", "model_to_mpf", "to_mpf", "to_mpf_array", "guard_positive_mp",
-    "finite_or_raise",
+    "finite_or_raise", "check_integer", "check_choice", "VARIANTS", "check_variant", "check_finite_scalar",
+    "check_step", "check_causal", "check_samples", "check_fractional_higs",
 ]

@@ -260,9 +260,8 @@ def architecture_harmonics(model, omega: float, n_max: int, samples_per_period: 
 
     w = _params.check_positive_scalar("omega", omega)
     core, order, wr, beta = _split(model)
-    M = int(samples_per_period)
-    if not (isinstance(n_max, (int, np.integer)) and 1 <= n_max < M // 2):
-        raise ValueError(f"n_max must be an integer in [1, samples_per_period/2); got {n_max!r}")
+    M = _params.check_integer("samples_per_period", samples_per_period, 8)
+    _params.check_integer("n_max", n_max, 1, M // 2, high_open=True)
     T = 2 * np.pi / w
     t = np.arange(M) * (T / M)
     e = np.sin(w * t)
@@ -318,11 +317,9 @@ def _phase_deg(model, omega: float) -> float:
 
 
 def _architecture(kind: str, x: float, omega_r: float, k_h: float):
-    if kind == "a":
+    if _params.check_choice("architecture", kind, ("a", "b")) == "a":
         return GeneralizedHIGS(alpha=x, k_h=k_h, omega_r=omega_r)
-    if kind == "b":
-        return ParallelHIGS(beta=x, omega_h=k_h * omega_r, k_h=k_h, omega_r=omega_r)
-    raise ValueError(f"architecture must be 'a' or 'b'; got {kind!r}")
+    return ParallelHIGS(beta=x, omega_h=k_h * omega_r, k_h=k_h, omega_r=omega_r)
 
 
 def _phase_curve(architecture: str, omega: Any, omega_r: Any, k_h: Any, samples: int = 201):

@@ -479,19 +479,16 @@ class Loop:
             ``memory`` or ``hold``, a step that does not resolve the fastest pole
             (``h*max|lambda| > 0.5``), measurement noise through an improper ``pre``.
         """
-        from .timedomain.events import check_variant
-        from .timedomain.memory import check_memory
-        from .timedomain.operators import check_samples
+        from .timedomain.memory import MEMORIES
 
-        check_variant(variant)
-        if hold not in HOLDS:
-            raise ValueError(f"hold must be one of {HOLDS}; got {hold!r}")
-        check_memory(memory)
+        _params.check_variant(variant)
+        _params.check_choice("hold", hold, HOLDS)
+        _params.check_choice("memory", memory, MEMORIES)
         t = np.asarray(t, dtype=float)
         sig = {}
         for name, x in (("r", r), ("d", d), ("n", n)):
             arr = np.full(t.shape, float(x)) if np.ndim(x) == 0 else np.asarray(x, dtype=float)
-            t, sig[name], h = check_samples(t, arr, name)
+            t, sig[name], h = _params.check_samples(t, arr, name)
         lam = self.fastest_rate()
         if lam * h > 0.5:
             raise ValueError(f"the step {h:.3g} s does not resolve the fastest pole of the linear parts "
@@ -605,9 +602,8 @@ class Loop:
              tol: float = 1e-3, **options) -> LoopResponse:
         """The response to ``amplitude*sin(omega*t)`` in ``r`` or ``d`` (``source``); the step as in :meth:`step`."""
         w = _params.check_positive_scalar("omega", omega)
-        if source not in ("r", "d"):
-            raise ValueError(f"source must be 'r' or 'd'; got {source!r}")
-        a = float(amplitude)
+        _params.check_choice("source", source, ("r", "d"))
+        a = _params.check_finite_scalar("amplitude", amplitude)
         return self._checked(lambda t: {source: a * np.sin(w * t)}, t_end, step, tol, **options)
 
 

@@ -65,12 +65,6 @@ class OrbitError(ValueError):
     """The orbit solver did not converge; the message gives the residuals and what was tried."""
 
 
-def check_samples_per_period(samples: Any) -> int:
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 64 or samples % 4:
-        raise ValueError(f"samples must be an integer >= 64 and a multiple of 4; got {samples!r}")
-    return int(samples)
-
-
 def _bernoulli_kinks(x: np.ndarray, d1: np.ndarray, d2: np.ndarray, T: float) -> np.ndarray:
     """``sum_j d1_j*T*(-B_2(x_j)/2) + d2_j*T**2*(-B_3(x_j)/6)``: the periodic function whose ``k != 0``
     Fourier coefficients are ``(1/T) sum_j (d1_j/(j k w)**2 + d2_j/(j k w)**3) exp(-j k w tau_j)``."""
@@ -626,14 +620,11 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
     >>> orbit.residual < 1e-12, len(orbit.alternatives)
     (True, 0)
     """
-    from .timedomain.events import check_variant
-
     w = _params.check_positive_scalar("omega", omega)
     a = _params.check_positive_scalar("amplitude", amplitude)
-    if source not in SOURCES:
-        raise ValueError(f"source must be one of {SOURCES}; got {source!r}")
-    samples = check_samples_per_period(samples)
-    check_variant(variant)
+    _params.check_choice("source", source, SOURCES)
+    samples = _params.check_integer("samples", samples, 64, multiple_of=4)
+    _params.check_variant(variant)
     starts = (starts,) if isinstance(starts, (str, PeriodicOrbit)) else tuple(starts)
     if not starts or any(not isinstance(s, PeriodicOrbit) and s not in STARTS for s in starts):
         raise ValueError(f"starts must be a non-empty sequence of {STARTS} or PeriodicOrbit objects; got {starts!r}")
@@ -720,8 +711,7 @@ def describing_function_prediction(loop, omega: float, source: str = "r", amplit
     >>> bool(abs(p["e"][0] - 1 / (1 + 2 / (1 + 1j))) < 1e-12), bool(abs(p["e"][1]) < 1e-15)
     (True, True)
     """
-    if base not in BASES:
-        raise ValueError(f"base must be one of {BASES}; got {base!r}")
+    _params.check_choice("base", base, BASES)
     lh = _LoopHarmonics(loop, omega, samples, source, amplitude)
     o = lh.odd
     ns = np.arange(1, n_max + 1, 2)
@@ -950,17 +940,11 @@ def closed_loop_hosidf(loop, omega: Any, n_max: int = 101, source: str = "r", am
     from . import sweeps
 
     w = np.atleast_1d(np.asarray(_params.check_positive("omega", omega), dtype=float)).ravel()
-    samples = check_samples_per_period(samples)
-    if isinstance(n_max, bool) or not isinstance(n_max, (int, np.integer)) or not 1 <= n_max <= samples // 4:
-        raise ValueError(f"n_max must be an integer in [1, samples/4 = {samples // 4}] (what {samples} samples per "
-                         f"period resolve); got {n_max!r}")
-    if source not in SOURCES:
-        raise ValueError(f"source must be one of {SOURCES}; got {source!r}")
-    if base not in BASES:
-        raise ValueError(f"base must be one of {BASES}; got {base!r}")
-    from .timedomain.events import check_variant
-
-    check_variant(variant)
+    samples = _params.check_integer("samples", samples, 64, multiple_of=4)
+    _params.check_integer("n_max", n_max, 1, samples // 4)  # what the samples per period resolve
+    _params.check_choice("source", source, SOURCES)
+    _params.check_choice("base", base, BASES)
+    _params.check_variant(variant)
     options = dict(n_max=int(n_max), base=base, source=source, amplitude=_params.check_positive_scalar(
         "amplitude", amplitude), samples=samples, variant=variant, starts=starts, all_starts=bool(all_starts))
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:

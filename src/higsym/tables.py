@@ -36,12 +36,6 @@ CONVENTION = ("e = e_hat*sin(omega*t), e_hat = 1; u = a_0/2 + sum_n a_n*cos(n*om
               "a_n = (1/pi)*int_0^{2pi} u(tau)*cos(n*tau) dtau; N_n = (b_n + 1j*a_n)/e_hat; phase of N_n in degrees")
 
 
-def check_n_max(n_max: Any) -> int:
-    if isinstance(n_max, bool) or not isinstance(n_max, (int, np.integer)) or not (1 <= n_max <= MAX_N):
-        raise ValueError(f"n_max must be an integer in [1, {MAX_N}]; got {n_max!r}")
-    return int(n_max)
-
-
 def _model_metadata(model) -> dict:
     if hasattr(model, "parameters"):
         params = {k: str(v) for k, v in model.parameters.items()}
@@ -117,8 +111,7 @@ class HarmonicTable:
         return df
 
     def render(self, fmt: str) -> str:
-        if fmt not in FORMATS:
-            raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {fmt!r}")
+        _params.check_choice("format", fmt, FORMATS)
         return {"csv": self.to_csv, "json": self.to_json, "latex": self.to_latex}[fmt]()
 
     def write(self, path, fmt: str | None = None) -> None:
@@ -181,7 +174,7 @@ def harmonic_table(model, omega: Any, n_max: int, dps: int | None = None, even: 
     >>> [r[1] for r in t.rows]
     [1, 3, 5]
     """
-    n_max = check_n_max(n_max)
+    n_max = _params.check_integer("n_max", n_max, 1, MAX_N)
     dps = _params.check_dps(dps)
     omegas = list(np.atleast_1d(np.asarray(omega, dtype=object)).ravel())
     if not omegas:
@@ -219,5 +212,5 @@ def table_from_hosidf(model, omegas: list, ns, N_per_omega: list, dps: int | Non
     return HarmonicTable(metadata=metadata, omega=list(omegas), rows=rows, dps=dps, symbol=symbol)
 
 
-__all__ = ["MAX_N", "FORMATS", "COLUMNS", "HarmonicTable", "harmonic_table", "simple_table", "check_n_max",
+__all__ = ["MAX_N", "FORMATS", "COLUMNS", "HarmonicTable", "harmonic_table", "simple_table",
            "format_from_suffix", "table_from_hosidf"]

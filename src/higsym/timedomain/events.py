@@ -52,18 +52,12 @@ import math
 
 from scipy.optimize import brentq
 
+from .._params import VARIANTS
+
 INTEGRATOR, UPPER_GAIN, LOWER_GAIN = 1, 2, 3
-VARIANTS = ("paper", "projection")
 #: events handled exactly within one sampling interval before the catch-up rule takes over
 MAX_SUB_EVENTS = 8
 _GRAZE_SAMPLES = (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
-
-
-def check_variant(variant: str) -> bool:
-    """``True`` for ``"paper"``, ``False`` for ``"projection"``; anything else is refused."""
-    if variant not in VARIANTS:
-        raise ValueError(f"variant must be one of {VARIANTS}; got {variant!r}")
-    return variant == "paper"
 
 
 def _sign(x: float, tol: float) -> int:
@@ -433,5 +427,5 @@ def region(e: float, edot: float, u: float, D: float, omega_h: float, k_h: float
 
 __all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "advance",
            "causal_terms", "kink_coefficient", "step_coefficient", "terms_at_end",
-           "check_variant", "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "opposing",
+           "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "opposing",
            "region", "upper_stay"]

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import fftconvolve
 
-from .operators import check_causal, check_order, hat_weights, product_weights
+from .._params import check_causal, check_fraction, check_positive_scalar
+from .operators import hat_weights, product_weights
 
 
 def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray:
@@ -24,10 +25,9 @@ def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray
     (``k < j``), applied at once by FFT convolution. ``order = 0`` is the identity, ``order = 1``
     the first-order low-pass filter ``1/(1 + s/omega_r)``.
     """
-    q = check_order(order)
+    q = check_fraction("order", order)
     x = check_causal(x, h)
-    if not (np.isfinite(omega_r) and omega_r > 0):
-        raise ValueError(f"omega_r must be positive and finite (0 < omega_r < inf); got {omega_r!r}")
+    omega_r = check_positive_scalar("omega_r", omega_r)
     if q == 0:
         return x.copy()
     A, B = product_weights(q, float(omega_r), float(h), x.size)
@@ -58,10 +58,9 @@ class StreamingLowPass:
                  y0: float = 0.0, **memory_options):
         from .memory import make_memory
 
-        self.order = check_order(order)
-        if not (np.isfinite(omega_r) and omega_r > 0):
-            raise ValueError(f"omega_r must be positive and finite (0 < omega_r < inf); got {omega_r!r}")
-        self.omega_r, self.h = float(omega_r), float(h)
+        self.order = check_fraction("order", order)
+        self.omega_r = check_positive_scalar("omega_r", omega_r)
+        self.h = check_positive_scalar("h", h)
         self.memory = (make_memory(memory, self.order, self.omega_r, self.h, steps, self.omega_r**self.order,
                                    **memory_options) if 0 < self.order < 1 else None)
         z = self.omega_r * self.h

@@ -25,20 +25,18 @@ import math
 
 import numpy as np
 
+from .._params import check_choice, check_finite_scalar, check_fraction, check_integer, check_step
 from .operators import hat_weights, product_weights, reciprocal_gamma
 
 
 def _check(nu: float, decay: float, h: float, steps: int) -> tuple[float, float, float, int]:
-    nu, decay, h = float(nu), float(decay), float(h)
+    nu = check_fraction("order", nu)
     if not (0.0 < nu < 1.0):
         raise ValueError(f"order must be in (0, 1) for a fractional memory; got {nu}")
-    if not (math.isfinite(decay) and decay >= 0):
+    decay = check_finite_scalar("decay", decay)
+    if decay < 0:
         raise ValueError(f"decay must be finite and >= 0; got {decay}")
-    if not (math.isfinite(h) and h > 0):
-        raise ValueError(f"h must be positive and finite; got {h}")
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 2:
-        raise ValueError(f"steps must be an integer >= 2; got {steps!r}")
-    return nu, decay, h, int(steps)
+    return nu, decay, check_step(h), check_integer("steps", steps, 2)
 
 
 class _Memory:
@@ -153,9 +151,7 @@ class CompressedMemory(_Memory):
 
     def __init__(self, nu: float, decay: float, h: float, steps: int, scale: float = 1.0,
                  rel_tol: float = 1e-10, local: int = 16):
-        local = int(local)
-        if local < 1:
-            raise ValueError(f"local must be a positive integer; got {local}")
+        local = check_integer("local", local, 1)
         super().__init__(nu, decay, h, steps, local, scale)
         self.local = local
         lam, w, self.kernel_error = exponential_sum(self.nu, local * self.h, max(self.steps, local + 2) * self.h,
@@ -209,16 +205,9 @@ class CompressedMemory(_Memory):
 MEMORIES = {"full": FullMemory, "compressed": CompressedMemory}
 
 
-def check_memory(kind: str) -> str:
-    """``kind`` if it names a memory (``"full"``, ``"compressed"``); otherwise a ``ValueError``."""
-    if kind not in MEMORIES:
-        raise ValueError(f"memory must be one of {tuple(MEMORIES)}; got {kind!r}")
-    return kind
-
-
 def make_memory(kind: str, nu: float, decay: float, h: float, steps: int, scale: float = 1.0, **options):
     """A :class:`FullMemory` (``kind="full"``) or :class:`CompressedMemory` (``"compressed"``)."""
-    return MEMORIES[check_memory(kind)](nu, decay, h, steps, scale, **options)
+    return MEMORIES[check_choice("memory", kind, MEMORIES)](nu, decay, h, steps, scale, **options)
 
 
-__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "check_memory", "exponential_sum", "make_memory"]
+__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "exponential_sum", "make_memory"]

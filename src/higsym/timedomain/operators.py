@@ -22,49 +22,12 @@ from scipy.signal import fftconvolve
 from scipy.special import gamma as gamma_fn
 from scipy.special import gammainc
 
+from .._params import check_causal, check_fraction, check_samples
+
 
 def reciprocal_gamma(nu: float) -> float:
     """``1/Gamma(nu) = nu/Gamma(nu + 1)`` for ``nu > 0``: finite where ``Gamma(nu)`` overflows (nu below ~1e-308)."""
     return float(nu) / float(gamma_fn(float(nu) + 1.0))
-
-
-def check_order(order: float) -> float:
-    q = float(order)
-    if not (0.0 <= q <= 1.0):
-        raise ValueError(f"order must be in [0, 1]; got {order!r}")
-    return q
-
-
-def check_causal(x, h: float) -> np.ndarray:
-    """Finite samples ``x`` on a positive, finite step ``h`` (the causal operators' input)."""
-    x = np.asarray(x, dtype=float)
-    if not np.all(np.isfinite(x)):
-        raise ValueError("x must be finite")
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"h must be positive and finite; got {h!r}")
-    return x
-
-
-def check_samples(t, x, name: str = "e") -> tuple[np.ndarray, np.ndarray, float]:
-    """Validate a uniform, strictly increasing time grid and finite samples of equal length."""
-    t = np.asarray(t, dtype=float)
-    x = np.asarray(x, dtype=float)
-    if t.ndim != 1 or t.size < 4:
-        raise ValueError(f"t must be a 1-D array of at least 4 samples; got shape {t.shape}")
-    if x.shape != t.shape:
-        raise ValueError(f"{name} must have the same length as t ({t.size}); got shape {x.shape}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError("t must be finite; got non-finite samples")
-    if not np.all(np.isfinite(x)):
-        first = int(np.flatnonzero(~np.isfinite(x))[0])
-        raise ValueError(f"{name} must be finite; got non-finite samples at index {first}")
-    dt = np.diff(t)
-    if not np.all(dt > 0):
-        raise ValueError("t must be strictly increasing")
-    h = (t[-1] - t[0]) / (t.size - 1)
-    if np.max(np.abs(dt - h)) > 1e-9 * h:
-        raise ValueError("t must be uniformly spaced for this method")
-    return t, x, float(h)
 
 
 class PeriodicSignal:
@@ -145,7 +108,7 @@ class PeriodicSignal:
 
 def spectral_derivative(x, h: float, order: float) -> np.ndarray:
     """``D^order`` of one uniformly sampled period (exact for band-limited signals)."""
-    q = check_order(order)
+    q = check_fraction("order", order)
     x = np.asarray(x, dtype=float)
     t = np.arange(x.size) * h
     return PeriodicSignal(t, x, rel_cutoff=0.0).evaluate(t, q)
@@ -163,7 +126,7 @@ def causal_integral_and_rate(x, h: float, alpha: float) -> tuple[np.ndarray, np.
     ``alpha = 0``: ``x`` and the one-sided slopes are the business of the caller (the rate
     is not continuous), so ``alpha`` must be positive here.
     """
-    a = check_order(alpha)
+    a = check_fraction("alpha", alpha)
     x = check_causal(x, h)
     if a == 0:
         raise ValueError("alpha must be in (0, 1] for causal_integral_and_rate; got 0")
@@ -184,7 +147,7 @@ def causal_integral_and_rate(x, h: float, alpha: float) -> tuple[np.ndarray, np.
 
 def grunwald_weights(order: float, count: int) -> np.ndarray:
     """``w_k = (-1)**k * binom(order, k)`` by the recursion ``w_k = w_{k-1}*(1 - (order + 1)/k)``."""
-    q = check_order(order)
+    q = check_fraction("order", order)
     k = np.arange(1, count)
     w = np.empty(count)
     w[0] = 1.0
@@ -198,7 +161,7 @@ def grunwald_letnikov(x, h: float, order: float) -> np.ndarray:
     ``D^q x(t_j) ~ h**-q * sum_k w_k x(t_{j-k})``, first order in ``h``; the full memory is
     applied at once by FFT convolution (``O(N log N)``).
     """
-    q = check_order(order)
+    q = check_fraction("order", order)
     x = check_causal(x, h)
     if q == 0:
         return x.copy()
@@ -247,5 +210,5 @@ def hat_weights(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["PeriodicSignal", "causal_integral_and_rate", "spectral_derivative", "grunwald_weights",
-           "grunwald_letnikov", "product_weights", "hat_weights", "check_samples", "check_order", "check_causal",
+           "grunwald_letnikov", "product_weights", "hat_weights",
            "reciprocal_gamma"]

@@ -29,20 +29,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._params import (
+    check_choice,
+    check_finite_scalar,
+    check_fractional_higs,
+    check_integer,
+    check_samples,
+    check_variant,
+)
 from .events import (
     INTEGRATOR,
     LOWER_GAIN,
     UPPER_GAIN,
     Interval,
     advance,
-    check_variant,
     graze_tolerance,
     initial_mode,
     initial_output,
     kink_coefficient,
     step_coefficient,
 )
-from .operators import PeriodicSignal, causal_integral_and_rate, check_samples
+from .operators import PeriodicSignal, causal_integral_and_rate
 
 METHODS = ("periodic", "causal")
 #: relative tolerances: e counted as zero, the sector's faces, the rates counted as equal
@@ -83,16 +90,6 @@ class Simulation:
         ax.set_ylabel(r"$e$, $u$")
         ax.legend(loc="upper right", fontsize=8)
         return ax
-
-
-def check_element(model, where: str = "model"):
-    """The float parameters of a fractional-order HIGS, or a ``TypeError`` naming what is allowed."""
-    from ..model import FractionalHIGS
-
-    if not isinstance(model, FractionalHIGS):
-        raise TypeError(f"{where} must be a FractionalHIGS (or HIGS); got {type(model).__name__}. "
-                        "The generalized architectures are simulated by higsym.architectures.simulated_harmonics")
-    return model.float_params
 
 
 def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1) -> dict:
@@ -244,25 +241,18 @@ def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: 
     >>> bool(np.all(sim.u * sim.e >= 0)), sorted(set(sim.mode.tolist()))
     (True, [1, 2])
     """
-    alpha, omega_h, k_h = check_element(model)
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}; got {method!r}")
+    alpha, omega_h, k_h = check_fractional_higs(model)
+    check_choice("method", method, METHODS)
     check_variant(variant)
     t = np.asarray(t, dtype=float)
     if callable(e):
         e = np.asarray(e(t), dtype=float)
     t, e, h = check_samples(t, e)
-    if isinstance(periods, bool) or not (isinstance(periods, (int, np.integer)) and periods >= 1):
-        raise ValueError(f"periods must be a positive integer; got {periods!r}")
+    check_integer("periods", periods, 1)
     if method == "causal" and periods != 1:
         raise ValueError(f"periods applies to method='periodic' only; got periods={periods} with method='causal'")
     if u0 is not None:
-        try:
-            u0 = float(u0)
-        except (TypeError, ValueError):
-            raise TypeError(f"u0 must be a real number; got {u0!r}") from None
-        if not np.isfinite(u0):
-            raise ValueError(f"u0 must be finite; got {u0}")
+        u0 = check_finite_scalar("u0", u0)
     data = grid_data(alpha, omega_h, t, e, method, periods)
     u, mode, events, fallbacks = run(data, alpha, omega_h, k_h, variant, u0, linear=method == "causal")
     return Simulation(t=data["t"], e=data["e"], u=u, mode=mode, events=events, method=method, variant=variant,
@@ -309,13 +299,12 @@ def simulated_harmonics(model, omega: float, n_max: int, e_hat: float = 1.0, sam
     """
     from .. import _params
 
-    check_element(model)
+    check_fractional_higs(model)
     w = float(_params.check_positive("omega", omega))
     eh = float(_params.check_positive("e_hat", e_hat))
-    if not (isinstance(n_max, (int, np.integer)) and not isinstance(n_max, bool) and 1 <= n_max < samples // 2):
-        raise ValueError(f"n_max must be an integer in [1, samples/2); got {n_max!r}")
-    if periods < 2:
-        raise ValueError(f"periods must be at least 2 (the steady-state check compares two); got {periods!r}")
+    samples = _params.check_integer("samples", samples, 8)
+    _params.check_integer("n_max", n_max, 1, samples // 2, high_open=True)
+    _params.check_integer("periods", periods, 2)  # the steady-state check compares two
     T = 2 * np.pi / w
     t = np.arange(samples) * (T / samples)
     sim = simulate(model, t, eh * np.sin(w * t), method="periodic", variant=variant, periods=periods)
@@ -328,5 +317,5 @@ def simulated_harmonics(model, omega: float, n_max: int, e_hat: float = 1.0, sam
     return SimulatedHarmonics(n=n, N=N, steady_state_change=change, simulation=sim)
 
 
-__all__ = ["METHODS", "Simulation", "SimulatedHarmonics", "check_element", "grid_data", "run", "simulate",
+__all__ = ["METHODS", "Simulation", "SimulatedHarmonics", "simulate",
            "simulated_harmonics", "INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN"]

@@ -15,22 +15,27 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
+from .._params import (
+    check_choice,
+    check_finite_scalar,
+    check_fractional_higs,
+    check_integer,
+    check_step,
+    check_variant,
+)
 from .events import (
     INTEGRATOR,
     Interval,
     advance,
     causal_terms,
-    check_variant,
     graze_tolerance,
     initial_mode,
     initial_output,
     terms_at_end,
 )
-from .memory import check_memory, make_memory
+from .memory import MEMORIES, make_memory
 from .operators import reciprocal_gamma
-from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U, check_element
+from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U
 
 
 class Stepper:
@@ -76,21 +81,15 @@ class Stepper:
 
     def __init__(self, model, h: float, steps: int, variant: str = "paper", memory: str = "compressed",
                  u0: float | None = None, scale: float | None = None, impulse: float = 0.0, **memory_options):
-        self.alpha, self.omega_h, self.k_h = check_element(model)
+        self.alpha, self.omega_h, self.k_h = check_fractional_higs(model)
         self.paper = check_variant(variant)
         self.variant = variant
-        h = float(h)
-        if not (math.isfinite(h) and h > 0):
-            raise ValueError(f"h must be positive and finite; got {h}")
-        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 2:
-            raise ValueError(f"steps must be an integer >= 2; got {steps!r}")
-        self.h, self.steps = h, int(steps)
-        check_memory(memory)
+        self.h = h = check_step(h)
+        self.steps = check_integer("steps", steps, 2)
+        check_choice("memory", memory, MEMORIES)
         self.memory = (make_memory(memory, self.alpha, 0.0, h, self.steps, **memory_options)
                        if 0 < self.alpha < 1 else None)
-        self.impulse = float(impulse)
-        if not math.isfinite(self.impulse):
-            raise ValueError(f"impulse must be finite; got {impulse}")
+        self.impulse = check_finite_scalar("impulse", impulse)
         if self.impulse and self.alpha == 0:
             raise ValueError("impulse is not allowed for alpha = 0: that element passes an impulse to its output, "
                              "which a sampled output cannot carry; take it analytically in the linear part")
