@@ -26,6 +26,7 @@ import mpmath
 import numpy as np
 
 from . import _params
+from ._mp import broadcast, guarded, rounded
 from .element import FrequencyResponseMixin
 from .model import FractionalHIGS
 
@@ -49,12 +50,11 @@ def cutoff_omega_h(alpha: Any, k_h: Any = 1.0, omega_cf: Any = 1.0, dps: int | N
     if dps is None:
         phi = math.pi * a / 2
         return kh * wcf**a / (math.cos(phi) + math.sin(phi))
-    with mpmath.workdps(dps + 10):
+    with guarded(dps):
         a, kh, wcf = (_params.to_mpf(nm, v) for nm, v in (("alpha", alpha), ("k_h", k_h), ("omega_cf", omega_cf)))
         phi = mpmath.pi * a / 2
         r = kh * mpmath.power(wcf, a) / (mpmath.cos(phi) + mpmath.sin(phi))
-    with mpmath.workdps(dps):
-        return +r
+    return rounded(r, dps)
 
 
 def complementary_filter(alpha: Any, omega_r: Any, omega: Any, dps: int | None = None):
@@ -72,30 +72,30 @@ def complementary_filter(alpha: Any, omega_r: Any, omega: Any, dps: int | None =
     if dps is None:
         w = np.asarray(omega, dtype=float)
         return (1 + 1j * w / float(omega_r)) ** -(1 - float(alpha))
-    with mpmath.workdps(dps):
+    with guarded(dps):
         a, wr = _params.to_mpf("alpha", alpha), _params.to_mpf("omega_r", omega_r)
-        def f(x):
-            return mpmath.power(1 + 1j * _params.to_mpf("omega", x) / wr, -(1 - a))
-
-        return f(omega) if np.ndim(omega) == 0 else np.vectorize(f, otypes=[object])(omega)
+        value = broadcast(lambda x: mpmath.power(1 + 1j * _params.to_mpf("omega", x) / wr, -(1 - a)), omega)
+    return rounded(value, dps)
 
 
 def low_pass(omega_r: Any, omega: Any, dps: int | None = None):
-    """``1/(1 + j*omega/omega_r)``, the linear branch of architecture b (broadcasts)."""
+    """``1/(1 + j*omega/omega_r)``, the linear branch of architecture b (broadcasts).
+
+    Examples
+    --------
+    >>> z = low_pass(1.0, 1.0)
+    >>> round(float(abs(z)) ** 2, 12), round(float(np.degrees(np.angle(z))), 9)
+    (0.5, -45.0)
+    """
     return complementary_filter(0, omega_r, omega, dps)
 
 
 def _combine_mp(n: Any, omega: Any, N: Any, dps: int, fn):
-    """``fn(n, omega, N_n)`` elementwise over broadcast ``n``, ``omega`` at ``dps`` + 10 digits, rounded to ``dps``."""
-    with mpmath.workdps(dps + 10):
-        n_b, w_b = np.broadcast_arrays(np.asarray(n, dtype=object), np.asarray(omega, dtype=object))
-        N_b = np.broadcast_to(np.asarray(N, dtype=object), n_b.shape)
-        out = np.empty(n_b.shape, dtype=object)
-        for idx in np.ndindex(n_b.shape):
-            out[idx] = fn(int(n_b[idx]), _params.to_mpf("omega", w_b[idx]), N_b[idx])
-    with mpmath.workdps(dps):
-        out = np.vectorize(lambda z: +z, otypes=[object])(out)
-    return out[()] if out.ndim == 0 else out
+    """``fn(n, omega, N_n)`` elementwise over broadcast ``n``, ``omega`` (and ``N``) with guard digits,
+    rounded to ``dps``."""
+    with guarded(dps):
+        out = broadcast(lambda k, w, z: fn(int(k), _params.to_mpf("omega", w), z), n, omega, N)
+    return rounded(out, dps)
 
 
 @dataclass(frozen=True)
@@ -154,7 +154,17 @@ class GeneralizedHIGS(FrequencyResponseMixin):
 
 @dataclass(frozen=True)
 class ParallelHIGS(FrequencyResponseMixin):
-    """Architecture b: ``beta*HIGS(omega_h, k_h) + (1 - beta)/(1 + s/omega_r)``, ``0 <= beta <= 1``."""
+    """Architecture b: ``beta*HIGS(omega_h, k_h) + (1 - beta)/(1 + s/omega_r)``, ``0 <= beta <= 1``.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> b = ParallelHIGS(beta=1.0, omega_h=1.0, k_h=1.0)   # beta = 1: the HIGS alone
+    >>> bool(abs(b.describing_function(2.0) - HIGS().describing_function(2.0)) < 1e-15)
+    True
+    >>> b.parameters
+    {'beta': 1.0, 'omega_h': 1.0, 'k_h': 1.0, 'omega_r': 1.0}
+    """
 
     beta: Any
     omega_h: Any = 1.0
@@ -223,6 +233,13 @@ def simulate_architecture(model, t, e, method: str = "periodic", variant: str = 
     (:func:`higsym.timedomain.filters.fractional_low_pass`). Returns a
     :class:`~higsym.timedomain.simulator.Simulation` whose ``u`` is the architecture's output,
     ``mode`` the core's, ``core_output`` the core's output.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 2 * np.pi, 256, endpoint=False)
+    >>> sim = simulate_architecture(GeneralizedHIGS(alpha=0.5), t, np.sin(t), periods=2)
+    >>> sim.u.shape, sim.core_output.shape   # two periods of the steady state
+    ((512,), (512,))
     """
     from dataclasses import replace
 
@@ -254,6 +271,13 @@ def architecture_harmonics(model, omega: float, n_max: int, samples_per_period: 
     the time-domain filter itself is checked; the FFT of the last period gives ``N_n``.
     Returns a :class:`~higsym.timedomain.simulator.SimulatedHarmonics` (its ``simulation`` the
     filtered record).
+
+    Examples
+    --------
+    >>> model = GeneralizedHIGS(alpha=0.5)
+    >>> r = architecture_harmonics(model, 10.0, 3, samples_per_period=2048)
+    >>> bool(abs(r.N[0] - model.describing_function(10.0)) < 1e-3 * abs(r.N[0]))
+    True
     """
     from .timedomain.filters import fractional_low_pass
     from .timedomain.simulator import SimulatedHarmonics, simulate
@@ -282,7 +306,15 @@ def architecture_harmonics(model, omega: float, n_max: int, samples_per_period: 
 
 @dataclass
 class ThirdHarmonicCurves:
-    """Fig. ``fig:3rd``: ``|N_3|`` against the phase of ``N_1`` (degrees) as alpha (a) and beta (b) sweep [0, 1]."""
+    """Fig. ``fig:3rd``: ``|N_3|`` against the phase of ``N_1`` (degrees) as alpha (a) and beta (b) sweep [0, 1].
+
+    Examples
+    --------
+    >>> curves = third_harmonic_curves(100.0, samples=21)
+    >>> phase, n3_a, n3_b = curves.at_equal_phase(points=5)
+    >>> phase.shape, bool(np.all(n3_a >= 0) and np.all(n3_b >= 0))
+    ((5,), True)
+    """
 
     parameter: np.ndarray
     phase_a: np.ndarray
@@ -300,7 +332,14 @@ class ThirdHarmonicCurves:
 
 
 def third_harmonic_curves(omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0, samples: int = 201) -> ThirdHarmonicCurves:
-    """``|N_3|`` and the phase of ``N_1`` of both architectures over their parameter in [0, 1] at ``omega``."""
+    """``|N_3|`` and the phase of ``N_1`` of both architectures over their parameter in [0, 1] at ``omega``.
+
+    Examples
+    --------
+    >>> curves = third_harmonic_curves(100.0, samples=11)
+    >>> curves.parameter[[0, -1]].tolist(), bool(curves.n3_a[0] < 1e-12)   # alpha = 0: linear, no N_3
+    ([0.0, 1.0], True)
+    """
     w = _params.check_positive_scalar("omega", omega)
     wr = _params.check_positive_scalar("omega_r", omega_r)
     kh = _params.check_positive_scalar("k_h", k_h)
@@ -355,6 +394,12 @@ def phase_range(architecture: str, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.
     Architecture a is tuned with :func:`cutoff_omega_h` (``omega_cf = omega_r``); architecture b
     uses the HIGS with the same cut-off, ``omega_h = k_h*omega_r``. The extrema are located on a
     ``samples``-point grid and refined by bounded minimization.
+
+    Examples
+    --------
+    >>> lo, hi = phase_range("a", 100.0)
+    >>> bool(-90 <= lo < hi <= 0)
+    True
     """
     return _extrema(*_phase_curve(architecture, omega, omega_r, k_h, samples))
 
@@ -382,12 +427,27 @@ def alpha_for_phase(target_deg: Any, omega: Any, omega_r: Any = 1.0, k_h: Any = 
     """The alpha of architecture a (cut-off tuned) whose ``N_1`` has phase ``target_deg`` at ``omega``.
 
     The smallest such alpha if several; ``ValueError`` with the reachable range otherwise.
+
+    Examples
+    --------
+    >>> a = alpha_for_phase(-45.0, 100.0)
+    >>> N1 = GeneralizedHIGS(alpha=a, k_h=1.0, omega_r=1.0).describing_function(100.0)
+    >>> round(float(np.degrees(np.angle(N1))), 6)
+    -45.0
     """
     return _solve_for_phase("a", "alpha", target_deg, omega, omega_r, k_h)
 
 
 def beta_for_phase(target_deg: Any, omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0) -> float:
-    """The beta of architecture b whose ``N_1`` has phase ``target_deg`` at ``omega`` (see :func:`alpha_for_phase`)."""
+    """The beta of architecture b whose ``N_1`` has phase ``target_deg`` at ``omega`` (see :func:`alpha_for_phase`).
+
+    Examples
+    --------
+    >>> b = beta_for_phase(-45.0, 100.0)
+    >>> N1 = ParallelHIGS(beta=b, omega_h=1.0, k_h=1.0).describing_function(100.0)
+    >>> round(float(np.degrees(np.angle(N1))), 6)
+    -45.0
+    """
     return _solve_for_phase("b", "beta", target_deg, omega, omega_r, k_h)
 
 

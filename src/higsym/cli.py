@@ -7,9 +7,8 @@ import math
 import sys
 from typing import Sequence
 
-import mpmath
-
 from . import __version__
+from ._mp import format_number
 from .switching import regime, switching_angle
 from .tables import MAX_N
 
@@ -32,13 +31,9 @@ def _model_args(p: argparse.ArgumentParser, many: bool = False) -> None:
     p.add_argument("--dps", type=int, default=None, help="decimal digits (mpmath); default float64")
 
 
-def _fmt(x, dps: int | None) -> str:
-    return mpmath.nstr(x, dps, min_fixed=-mpmath.inf, max_fixed=mpmath.inf) if dps else repr(float(x))
-
-
 def _cmd_gamma(ns: argparse.Namespace) -> int:
     g = switching_angle(ns.alpha, ns.omega_h, ns.k_h, ns.omega, dps=ns.dps)
-    print(_fmt(g, ns.dps))
+    print(format_number(g, ns.dps))
     r = regime(ns.alpha, ns.omega_h, ns.k_h, ns.omega)
     if r != "integrator-gain":
         print(f"# regime: {r}", file=sys.stderr)

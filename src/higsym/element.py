@@ -30,13 +30,21 @@ from __future__ import annotations
 
 from typing import Any, Protocol, runtime_checkable
 
-import mpmath
 import numpy as np
+
+from ._mp import phasor
 
 
 @runtime_checkable
 class Element(Protocol):
-    """What every element of higsym provides (module docstring)."""
+    """What every element of higsym provides (module docstring).
+
+    Examples
+    --------
+    >>> from higsym import HIGS, GeneralizedHIGS, ParallelHIGS
+    >>> all(isinstance(m, Element) for m in (HIGS(), GeneralizedHIGS(alpha=0.5), ParallelHIGS(beta=0.5)))
+    True
+    """
 
     @property
     def parameters(self) -> dict: ...
@@ -53,7 +61,15 @@ class Element(Protocol):
 
 
 class FrequencyResponseMixin:
-    """``frequency_response`` for every element class (they inherit it)."""
+    """``frequency_response`` for every element class (they inherit it).
+
+    Examples
+    --------
+    >>> from higsym import ParallelHIGS
+    >>> r = ParallelHIGS(beta=0.5).frequency_response([1.0, 10.0], n=[1, 3])
+    >>> r.N.shape, r.n.tolist()
+    ((2, 2), [1, 3])
+    """
 
     def frequency_response(self, omega: Any, n: Any = 1):
         """``N_n(omega)`` as a :class:`~higsym.response.HosidfResponse`: ``.plot()``, ``.to_table()``, ``.to_frd()``."""
@@ -68,6 +84,13 @@ def hosidf_grid(element, ns, omegas, dps: int | None = None) -> np.ndarray:
     For a :class:`~higsym.FractionalHIGS` and odd ``ns`` in arithmetic progression (harmonic
     tables, sweeps over n) by the recurrence :func:`higsym.harmonics.harmonic_range`; otherwise
     the element's own ``hosidf``, broadcast over the grid (float64) or one frequency at a time.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> N = hosidf_grid(HIGS(), np.array([1, 3, 5]), [1.0, 2.0])
+    >>> N.shape, bool(abs(N[0, 1] - HIGS().describing_function(2.0)) < 1e-15)
+    ((3, 2), True)
     """
     from .harmonics import harmonic_range, is_odd_progression
 
@@ -76,10 +99,7 @@ def hosidf_grid(element, ns, omegas, dps: int | None = None) -> np.ndarray:
         p = element.parameters
         a, b = harmonic_range(p["alpha"], p["omega_h"], p["k_h"], ns,
                               list(omegas) if dps else [float(w) for w in omegas], dps=dps)
-        if dps is None:
-            return b + 1j * a
-        with mpmath.workdps(dps):
-            return np.vectorize(lambda x, y: mpmath.mpc(y, x), otypes=[object])(a, b)
+        return phasor(a, b, dps)
     if dps is None:
         return np.asarray(element.hosidf(ns[:, None], np.asarray([float(w) for w in omegas])[None, :]), dtype=complex)
     return np.stack([np.asarray(element.hosidf(ns, w, dps=dps), dtype=object) for w in omegas], axis=1)

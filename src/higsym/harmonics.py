@@ -26,13 +26,20 @@ import numpy as np
 
 from . import _params
 from ._context import FLOAT64, MP, pi
-from .switching import GUARD, angles, boundary_precision, normalized_terms
+from ._mp import GUARD, guarded, phasor, rounded
+from .switching import angles, boundary_precision, normalized_terms
 
 
 def generated_kernels():
     """``(kernel_numpy, kernel_mpmath, kernel_scalar)`` of :mod:`higsym._generated`, imported on first use.
 
     Imported lazily so that the emitter can regenerate a missing or broken copy.
+
+    Examples
+    --------
+    >>> numpy_kernel, mpmath_kernel, scalar_kernel = generated_kernels()
+    >>> numpy_kernel.__name__
+    'higsym._generated.kernel_numpy'
     """
     from ._generated import kernel_mpmath, kernel_numpy, kernel_scalar
 
@@ -119,6 +126,14 @@ def kernel(ctx: SimpleNamespace, n, pc, K, Q, generated=None):
     kernel compiled by numba when it is installed (operands of at most two dimensions), else numpy. The branch
     (``theta = gamma``, ``f = 1`` or ``theta = pi - gamma``, ``f = -1``) is chosen per
     frequency, so the per-frequency terms are computed once and broadcast against ``n``.
+
+    Examples
+    --------
+    >>> from higsym.switching import FLOAT64, normalized_terms
+    >>> pc, K, Q = normalized_terms(FLOAT64, 1.0, 1.0, 1.0, 2.0)
+    >>> a1, b1 = kernel(FLOAT64, 1, pc, K, Q)
+    >>> bool(abs(complex(b1, a1) - describing_function(1, 1, 1, 2.0)) < 1e-15)
+    True
     """
     gamma, delta, _ = angles(ctx, K, Q)
     flip = gamma > pi(ctx) / 2
@@ -196,7 +211,7 @@ def _guard_digits(n_max: int, theta) -> int:
 def _mp_digits(alpha, omega_h, k_h, omega, dps: int, n_max: int) -> tuple[int, bool]:
     """``(working digits, on the regime boundary)`` for harmonics up to ``n_max`` at ``dps``: the
     boundary's cancellation first (:func:`~higsym.switching.boundary_precision`), then the
-    harmonics' own guard (:func:`_guard_digits`) on top."""
+    harmonics' own guard (``_guard_digits``) on top."""
     p, Q0 = boundary_precision(alpha, omega_h, k_h, omega, dps)
     with mpmath.workdps(p):
         a_, wh, kh = _params.model_to_mpf(alpha, omega_h, k_h)
@@ -219,8 +234,7 @@ def _coefficients_mp(alpha, omega_h, k_h, n_arr, omega, e_hat, dps):
     for idx in np.ndindex(n_b.shape):
         nn = int(n_b[idx])
         if nn % 2 == 0:
-            with mpmath.workdps(dps):
-                a_out[idx], b_out[idx] = mpmath.mpf(0), mpmath.mpf(0)
+            a_out[idx], b_out[idx] = rounded(mpmath.mpf(0), dps), rounded(mpmath.mpf(0), dps)
             continue
         digits, on_boundary = _mp_digits(alpha, omega_h, k_h, w_b[idx], dps, nn)
         with mpmath.workdps(digits):
@@ -232,8 +246,7 @@ def _coefficients_mp(alpha, omega_h, k_h, n_arr, omega, e_hat, dps):
                 Q = 0 * Q
             a, b = kernel(MP, nn, pc, K, Q)
             a, b = a * kh * eh, b * kh * eh
-        with mpmath.workdps(dps):
-            a_out[idx], b_out[idx] = +a, +b
+        a_out[idx], b_out[idx] = rounded(a, dps), rounded(b, dps)
     if a_out.ndim == 0:
         return a_out[()], b_out[()]
     return a_out, b_out
@@ -244,7 +257,13 @@ RECURRENCE_BLOCK = 64
 
 
 def is_odd_progression(ns: np.ndarray) -> bool:
-    """Whether ``ns`` (positive integers) is a 1-D increasing arithmetic progression of odd harmonics."""
+    """Whether ``ns`` (positive integers) is a 1-D increasing arithmetic progression of odd harmonics.
+
+    Examples
+    --------
+    >>> is_odd_progression(np.array([1, 3, 5, 7])), is_odd_progression(np.array([1, 2, 3]))
+    (True, False)
+    """
     ns = np.asarray(ns)
     if ns.ndim != 1 or ns.size == 0 or np.any(ns % 2 == 0):
         return False
@@ -252,7 +271,7 @@ def is_odd_progression(ns: np.ndarray) -> bool:
     return bool(ns.size == 1 or (steps[0] > 0 and np.all(steps == steps[0])))
 
 
-def check_progression(n: Any) -> np.ndarray:
+def _check_progression(n: Any) -> np.ndarray:
     """``n`` as a 1-D array of odd harmonics in arithmetic progression (the recurrence's domain)."""
     ns = np.atleast_1d(_params.check_harmonic(n))
     if not is_odd_progression(ns):
@@ -292,7 +311,7 @@ def harmonic_range(alpha: Any, omega_h: Any, k_h: Any, n: Any, omega: Any, e_hat
     """
     dps = _params.check_dps(dps)
     a_, wh, kh = _params.check_model(alpha, omega_h, k_h)
-    ns = check_progression(n)
+    ns = _check_progression(n)
     if dps is not None:
         return _harmonic_range_mp(alpha, omega_h, k_h, ns, omega, e_hat, dps, generated)
     w = np.atleast_1d(_params.check_positive("omega", omega)).astype(float).ravel()
@@ -337,7 +356,7 @@ def harmonic_range(alpha: Any, omega_h: Any, k_h: Any, n: Any, omega: Any, e_hat
 
 def _harmonic_range_mp(alpha, omega_h, k_h, ns, omega, e_hat, dps, generated):
     mp_kernel = (generated or generated_kernels())[1]
-    with mpmath.workdps(dps + GUARD):
+    with guarded(dps):
         ws = list(np.atleast_1d(np.asarray(omega, dtype=object)).ravel())
         _params.guard_positive_mp("omega", _params.to_mpf_array("omega", ws))
         _params.guard_positive_mp("e_hat", _params.to_mpf_array("e_hat", [e_hat]))
@@ -366,29 +385,40 @@ def _harmonic_range_mp(alpha, omega_h, k_h, ns, omega, e_hat, dps, generated):
                     continue
                 z = mpmath.expjpi(int(k) * half / mpmath.pi) if z is None or i % RECURRENCE_BLOCK == 0 else z * turn
                 column.append(mp_kernel.odd_phasor(mpmath.mpf(int(k)), K, Q, f, s1, c1, z.imag, z.real))
-            values = [(ak * scale, bk * scale) for ak, bk in column]
-        with mpmath.workdps(dps):
-            for i, (ak, bk) in enumerate(values):
-                a_out[i, j], b_out[i, j] = +ak, +bk
+            for i, (ak, bk) in enumerate(column):
+                a_out[i, j], b_out[i, j] = rounded(ak * scale, dps), rounded(bk * scale, dps)
     return a_out, b_out
 
 
 def hosidf(alpha: Any, omega_h: Any, k_h: Any, n: Any, omega: Any, dps: int | None = None):
-    """``N_n(omega) = (b_n + 1j*a_n)/e_hat``, the n-th harmonic gain (complex; broadcasts)."""
+    """``N_n(omega) = (b_n + 1j*a_n)/e_hat``, the n-th harmonic gain (complex; broadcasts).
+
+    Examples
+    --------
+    >>> N = hosidf(0.5, 1.0, 1.0, [1, 2, 3], 10.0)
+    >>> N.shape, complex(N[1])   # even harmonics vanish (half-wave symmetry)
+    ((3,), 0j)
+    >>> z = hosidf("0.5", 1, 1, 3, 10, dps=30)
+    >>> bool(abs(complex(z) - N[2]) < 1e-15 * abs(N[0]))
+    True
+    """
     a, b = coefficients(alpha, omega_h, k_h, n, omega, 1.0, dps)
-    if dps is None:
-        return b + 1j * a
-    with mpmath.workdps(dps):
-        if isinstance(a, np.ndarray):
-            return np.vectorize(lambda x, y: mpmath.mpc(y, x), otypes=[object])(a, b)
-        return mpmath.mpc(b, a)
+    return phasor(a, b, dps)
 
 
 def describing_function(alpha: Any, omega_h: Any, k_h: Any, omega: Any, dps: int | None = None):
-    """``N_1(omega)``, eq. ``Df``: the describing function."""
+    """``N_1(omega)``, eq. ``Df``: the describing function.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> N1 = describing_function(1, 1, 1, 1.0)   # alpha = 1: eq. HDF of the HIGS
+    >>> round(float(abs(N1)), 6), round(float(np.degrees(np.angle(N1))), 4)
+    (0.838238, -12.5184)
+    """
     return hosidf(alpha, omega_h, k_h, 1, omega, dps)
 
 
-__all__ = ["generated_kernels", "kernel", "coefficients", "harmonic_range", "check_progression", "is_odd_progression",
+__all__ = ["generated_kernels", "kernel", "coefficients", "harmonic_range", "is_odd_progression",
            "hosidf",
            "describing_function", "RECURRENCE_BLOCK"]

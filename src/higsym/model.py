@@ -100,7 +100,16 @@ ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
 
 
 def HIGS(omega_h: Any = 1.0, k_h: Any = 1.0) -> FractionalHIGS:
-    """The integer-order HIGS of eq. ``eq.HIGSSS``: :class:`FractionalHIGS` with ``alpha = 1``."""
+    """The integer-order HIGS of eq. ``eq.HIGSSS``: :class:`FractionalHIGS` with ``alpha = 1``.
+
+    Examples
+    --------
+    >>> h = HIGS(omega_h=2.0, k_h=1.0)
+    >>> h.parameters
+    {'alpha': 1, 'omega_h': 2.0, 'k_h': 1.0}
+    >>> h.regime(1.0)   # at alpha = 1 there is no gain regime
+    'integrator-gain'
+    """
     return FractionalHIGS(1, omega_h, k_h)
 
 

@@ -55,9 +55,9 @@ STARTS = ("df", "gain", "integrator", "simulation")
 #: relative residual ``max|R_k|/|V_1|`` at which Newton stops
 TOL = 1e-12
 MAX_ITERATIONS = 30
-#: harmonics whose loop gain |G_k|*(element's gain) is below this are updated by substitution
+#: harmonics whose loop gain ``|G_k|*(element's gain)`` is below this are updated by substitution
 COUPLING = 1e-4
-#: two orbits differ when their element-input harmonics differ by more than this, relative to |V_1|
+#: two orbits differ when their element-input harmonics differ by more than this, relative to ``|V_1|``
 DISTINCT = 1e-6
 
 
@@ -123,12 +123,12 @@ class PeriodicElement:
 
     def _core(self, V: np.ndarray) -> np.ndarray:
         from .timedomain.operators import PeriodicSignal
-        from .timedomain.simulator import grid_data, run
+        from .timedomain.simulator import _grid_data, _run
 
         M, T = self.M, self.T
         v = np.fft.irfft(V * M, n=M)
-        data = grid_data(self.alpha, self.omega_h, self.t, v, "periodic", periods=2)
-        u, mode, events, fallbacks = run(data, self.alpha, self.omega_h, self.k_h, self.variant, None)
+        data = _grid_data(self.alpha, self.omega_h, self.t, v, "periodic", periods=2)
+        u, mode, events, fallbacks = _run(data, self.alpha, self.omega_h, self.k_h, self.variant, None)
         sig = PeriodicSignal(self.t, v)
         # the switches: (time, mode before, mode after), the stretch in force at T included
         times = np.array([ev[0] for ev in events])
@@ -1056,3 +1056,7 @@ def verify_orbit(orbit: PeriodicOrbit, n_max: int = 25, steps_per_period: tuple 
                       raw=np.abs(values[-1][0] - exact) / scale, extrapolated=np.abs(best - exact) / scale,
                       step_order=order, started_on_orbit=not memory_kind, approach=approach,
                       seconds=time.perf_counter() - t_start)
+
+
+__all__ = ["SOURCES", "STARTS", "BASES", "NAMES", "OrbitError", "PeriodicElement", "PeriodicOrbit", "periodic_orbit",
+           "describing_function_prediction", "ClosedLoopHOSIDF", "closed_loop_hosidf", "OrbitCheck", "verify_orbit"]

@@ -20,6 +20,7 @@ from mpmath.calculus.quadrature import GaussLegendre
 
 from . import _params
 from ._context import MP
+from ._mp import guarded, rounded
 from .switching import phase_terms, switching_angle_by_root_finding
 
 _GL_DEGREE = 5  # 3*2**(5-1) = 48 nodes per sub-interval
@@ -36,6 +37,17 @@ def steady_state_output(alpha: Any, omega_h: Any, k_h: Any, omega: Any, e_hat: A
 
     Returns ``(u, breakpoints)``: ``u`` is valid on ``[0, 2*pi]``, ``breakpoints`` are the
     mode switches ``0, gamma, pi, pi + gamma, 2*pi``.
+
+    Examples
+    --------
+    >>> import mpmath
+    >>> u, breakpoints = steady_state_output(1, 1, 1, 2.0, dps=30)
+    >>> taus = [mpmath.mpf(k) / 7 for k in range(1, 21)]
+    >>> all(u(x) * mpmath.sin(x) >= 0 for x in taus)   # the output stays in the sector
+    True
+    >>> with mpmath.workdps(30):   # u evaluates at the caller's precision
+    ...     bool(max(abs(u(x + mpmath.pi) + u(x)) for x in taus) < 1e-25)   # half-wave symmetry
+    True
     """
     gamma = switching_angle_by_root_finding(alpha, omega_h, k_h, omega, dps=dps)
     a, wh, kh = _params.model_to_mpf(alpha, omega_h, k_h)
@@ -61,11 +73,20 @@ def steady_state_output(alpha: Any, omega_h: Any, k_h: Any, omega: Any, e_hat: A
 
 def coefficients(alpha: Any, omega_h: Any, k_h: Any, n: Sequence[int], omega: Any, e_hat: Any = 1,
                  dps: int = 40) -> list[tuple[mpmath.mpf, mpmath.mpf]]:
-    """``[(a_n, b_n) for n in n]`` by Gauss-Legendre quadrature at ``dps`` digits (route 2)."""
+    """``[(a_n, b_n) for n in n]`` by Gauss-Legendre quadrature at ``dps`` digits (route 2).
+
+    Examples
+    --------
+    >>> from higsym.harmonics import coefficients as closed_form
+    >>> (a1, b1), = coefficients(0.5, 1, 1, [1], 2.0, dps=30)
+    >>> a, b = closed_form("0.5", 1, 1, 1, 2, dps=30)
+    >>> bool(abs(a1 - a) < 1e-25 and abs(b1 - b) < 1e-25)
+    True
+    """
     ns = [int(v) for v in _params.check_harmonic(list(n)).ravel()]
     n_max = max(ns)
-    with mpmath.workdps(dps + 15):
-        u, pts = steady_state_output(alpha, omega_h, k_h, omega, e_hat, dps=dps + 15)
+    with guarded(dps):
+        u, pts = steady_state_output(alpha, omega_h, k_h, omega, e_hat, dps=mpmath.mp.dps)
         nodes = _nodes(mpmath.mp.prec)
         sums = {k: mpmath.mpc(0) for k in ns}
         order = sorted(sums)
@@ -88,8 +109,7 @@ def coefficients(alpha: Any, omega_h: Any, k_h: Any, n: Sequence[int], omega: An
                         zk *= zstep[d]
                         sums[k] += zk
         out = [(s.real / mpmath.pi, s.imag / mpmath.pi) for s in (sums[k] for k in ns)]
-    with mpmath.workdps(dps):
-        return [(+a, +b) for a, b in out]
+    return [(rounded(a, dps), rounded(b, dps)) for a, b in out]
 
 
 __all__ = ["steady_state_output", "coefficients"]

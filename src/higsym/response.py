@@ -76,7 +76,17 @@ class HosidfResponse:
 
 
 def frequency_response(element, omega: Any, n: Any = 1) -> HosidfResponse:
-    """The HOSIDF response ``N_n(omega)`` of any element, as a :class:`HosidfResponse`."""
+    """The HOSIDF response ``N_n(omega)`` of any element, as a :class:`HosidfResponse`.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> r = frequency_response(HIGS(), [1.0, 10.0], n=[1, 3])
+    >>> r.N.shape, r.omega.tolist()
+    ((2, 2), [1.0, 10.0])
+    >>> r.to_table().columns[:4]
+    ('omega', 'n', 'a_n', 'b_n')
+    """
     from .element import Element, hosidf_grid
 
     if not isinstance(element, Element):

@@ -27,7 +27,14 @@ import numpy as np
 
 @dataclass
 class Sweep:
-    """``values[i_1, ..., i_k, ...]``: the HOSIDF at grid point ``(i_1, ..., i_k)``, then the ``(n, omega)`` axes."""
+    """``values[i_1, ..., i_k, ...]``: the HOSIDF at grid point ``(i_1, ..., i_k)``, then the ``(n, omega)`` axes.
+
+    Examples
+    --------
+    >>> s = sweep(alpha=[0.5, 1.0], omega=[1.0, 10.0])
+    >>> s.values.shape, s.names
+    ((2, 2), ('alpha',))
+    """
 
     names: tuple[str, ...]
     grid: dict
@@ -122,6 +129,15 @@ def sweep(model=None, n: Any = 1, omega: Any = 1.0, dps: int | None = None,
         As in :func:`map_tasks` (default ``False``: quiet).
     **grid : sequences
         One sequence per model parameter, e.g. ``alpha=[...], omega_h=[...], k_h=[...]``.
+
+    Examples
+    --------
+    >>> from higsym import FractionalHIGS
+    >>> s = sweep(alpha=[0.25, 0.5], k_h=[1.0, 2.0], n=[1, 3], omega=10.0)
+    >>> s.values.shape   # alpha, k_h, then n
+    (2, 2, 2)
+    >>> bool(s.values[1, 0, 0] == FractionalHIGS(0.5, 1.0, 1.0).describing_function(10.0))
+    True
     """
     if model is None:
         from .model import FractionalHIGS as model

@@ -31,16 +31,22 @@ import numpy as np
 
 from . import _params
 from ._context import FLOAT64, MP, pi
+from ._mp import GUARD, broadcast, guarded, rounded
 
 REGIMES = ("gain", "integrator-gain", "integrator")
-#: guard digits beyond ``dps`` everywhere; the boundary search adds what the cancellation costs
-GUARD = 15
 #: points within ``10**-MAX_BOUNDARY_DIGITS`` (relative) of the regime boundary count as on it
 MAX_BOUNDARY_DIGITS = 400
 
 
 def phase_terms(ctx: SimpleNamespace, alpha):
-    """``(cos(pi*alpha/2), sin(pi*alpha/2))``, each without cancellation near alpha = 0 or 1."""
+    """``(cos(pi*alpha/2), sin(pi*alpha/2))``, each without cancellation near alpha = 0 or 1.
+
+    Examples
+    --------
+    >>> c, s = phase_terms(FLOAT64, 1.0)
+    >>> float(c), float(s)
+    (0.0, 1.0)
+    """
     half_pi = pi(ctx) / 2
     return ctx.sin(half_pi * (1 - alpha)), ctx.sin(half_pi * alpha)
 
@@ -50,6 +56,12 @@ def normalized_terms(ctx: SimpleNamespace, alpha, omega_h, k_h, omega):
 
     ``Q = 1 - rho*cos(phi)`` is evaluated as ``-expm1(log(rho*cos(phi)))`` so that it keeps
     its digits near the regime boundary (``rho*cos(phi)`` close to 1).
+
+    Examples
+    --------
+    >>> pc, K, Q = normalized_terms(FLOAT64, 1.0, 1.0, 1.0, 2.0)   # rho = omega_h/(k_h*omega) = 0.5
+    >>> float(pc), float(K), float(Q)
+    (0.0, 0.5, 1.0)
     """
     cphi, sphi = phase_terms(ctx, alpha)
     log_rho = ctx.log(omega_h / k_h) - alpha * ctx.log(omega)
@@ -65,6 +77,12 @@ def angles(ctx: SimpleNamespace, K, Q):
 
     Regime code 0 is gain (``gamma = 0``, ``delta = pi``), 1 integrator-gain, 2 integrator
     (``K = 0``, ``Q > 0``: ``gamma = pi``, ``delta = 0``).
+
+    Examples
+    --------
+    >>> gamma, delta, code = angles(FLOAT64, 0.5, 1.0)   # gamma = 2*atan(Q/K)
+    >>> bool(abs(gamma - 2 * np.arctan(2.0)) < 1e-15), bool(abs(gamma + delta - np.pi) < 1e-15)
+    (True, True)
     """
     switching = Q > 0
     gamma = ctx.where(switching, 2 * ctx.atan2(Q, K), 0 * abs(Q))
@@ -175,6 +193,13 @@ def regime_boundary_frequency(alpha: Any, omega_h: Any, k_h: Any, dps: int | Non
     At ``alpha = 0`` the regime does not depend on omega: ``inf`` when ``omega_h >= k_h``
     (gain at every frequency), ``0`` otherwise. At ``alpha = 1`` it is 0.
     Raises ``ValueError`` when float64 cannot represent ``omega_b`` (pass ``dps``).
+
+    Examples
+    --------
+    >>> round(regime_boundary_frequency(0.5, 1.0, 1.0), 15)   # (cos(pi/4))**2
+    0.5
+    >>> regime_boundary_frequency(1, 1, 1)   # the HIGS has no gain regime
+    0.0
     """
     dps = _params.check_dps(dps)
     a, wh, kh = _params.check_model(alpha, omega_h, k_h)
@@ -187,16 +212,23 @@ def regime_boundary_frequency(alpha: Any, omega_h: Any, k_h: Any, dps: int | Non
         with np.errstate(over="ignore"):
             value = np.exp(np.log(wh * cphi / kh) / a)
         return float(_params.finite_or_raise("omega_b", np.asarray(value)))
-    with mpmath.workdps(dps + 10):
+    with guarded(dps):
         am = _params.to_mpf("alpha", alpha)
         cphi, _ = phase_terms(MP, am)
         value = mpmath.power(_params.to_mpf("omega_h", omega_h) * cphi / _params.to_mpf("k_h", k_h), 1 / am)
-    with mpmath.workdps(dps):
-        return +value
+    return rounded(value, dps)
 
 
 def switching_residual(ctx: SimpleNamespace, gamma, alpha, rho):
-    """Eq. ``eq:gamma calc`` divided by ``k_h*e_hat``: ``rho*(sin(gamma - phi) + sin(phi)) - sin(gamma)``."""
+    """Eq. ``eq:gamma calc`` divided by ``k_h*e_hat``: ``rho*(sin(gamma - phi) + sin(phi)) - sin(gamma)``.
+
+    Examples
+    --------
+    >>> g = switching_angle(0.5, 1, 1, 2.0)
+    >>> rho = 1 / 2.0 ** 0.5
+    >>> bool(abs(switching_residual(FLOAT64, g, 0.5, rho)) < 1e-15)
+    True
+    """
     cphi, sphi = phase_terms(ctx, alpha)
     return rho * (ctx.sin(gamma) * cphi - ctx.cos(gamma) * sphi + sphi) - ctx.sin(gamma)
 
@@ -208,6 +240,13 @@ def switching_angle_by_root_finding(alpha: Any, omega_h: Any, k_h: Any, omega: A
     the value ``2*rho*sin(phi) > 0`` at pi. The left end of the bracket is halved until the
     residual is negative. Returns 0 in the gain regime and pi in the integrator regime,
     decided from the slope at 0 (the third condition of ``F_2``).
+
+    Examples
+    --------
+    >>> import mpmath
+    >>> g = switching_angle_by_root_finding(0.5, 1, 1, 2, dps=40)
+    >>> bool(abs(g - switching_angle(0.5, 1, 1, 2, dps=40)) < mpmath.mpf(10) ** -39)
+    True
     """
     dps = _params.check_dps(dps)
     _params.check_model(alpha, omega_h, k_h)
@@ -231,8 +270,7 @@ def switching_angle_by_root_finding(alpha: Any, omega_h: Any, k_h: Any, omega: A
                     raise ArithmeticError("no sign change found for the switching equation")
             hi = mpmath.pi
             root = mpmath.findroot(f, (lo, hi), solver="anderson", tol=mpmath.mpf(10) ** (-2 * dps - 5))
-    with mpmath.workdps(dps):
-        return +root
+    return rounded(root, dps)
 
 
 def _map_mp(fn, alpha, omega_h, k_h, omega, dps: int, guard: int = GUARD, on_boundary=None):
@@ -240,7 +278,7 @@ def _map_mp(fn, alpha, omega_h, k_h, omega, dps: int, guard: int = GUARD, on_bou
     precision :func:`boundary_precision` gives it; round to ``dps``. ``on_boundary``: the value on
     the regime boundary (``None``: evaluate ``fn`` there too)."""
     _params.check_model(alpha, omega_h, k_h)
-    with mpmath.workdps(dps + guard):
+    with guarded(dps, guard):
         w = _params.to_mpf_array("omega", omega)
         _params.guard_positive_mp("omega", w)
 
@@ -251,11 +289,9 @@ def _map_mp(fn, alpha, omega_h, k_h, omega, dps: int, guard: int = GUARD, on_bou
         with mpmath.workdps(p):
             a, wh, kh = _params.model_to_mpf(alpha, omega_h, k_h)
             value = fn(a, wh, kh, _params.to_mpf("omega", x))
-        with mpmath.workdps(dps):
-            return +value
+        return rounded(value, dps)
 
-    out = np.vectorize(one, otypes=[object])(np.asarray(omega, dtype=object))
-    return out[()] if out.ndim == 0 else out
+    return broadcast(one, omega)
 
 
 __all__ = [

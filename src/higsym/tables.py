@@ -28,6 +28,7 @@ import numpy as np
 
 from . import _params
 from ._io import atomic_write
+from ._mp import format_number
 
 MAX_N = 10001
 FORMATS = ("csv", "json", "latex")
@@ -48,7 +49,17 @@ def _model_metadata(model) -> dict:
 
 @dataclass
 class HarmonicTable:
-    """Rows ``(omega, n, a_n, b_n, |N_n|, phase_deg)`` and the metadata that describes them."""
+    """Rows ``(omega, n, a_n, b_n, |N_n|, phase_deg)`` and the metadata that describes them.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> t = harmonic_table(HIGS(), 1.0, 5)
+    >>> t.columns
+    ('n', 'a_n', 'b_n', 'abs_N_n', 'phase_deg')
+    >>> print(t.to_csv().splitlines()[-1].split(",")[0])   # the last row: n = 5
+    5
+    """
 
     metadata: dict
     omega: list
@@ -65,11 +76,7 @@ class HarmonicTable:
         return row[1:] if len(self.omega) == 1 else row
 
     def _fmt(self, x) -> str:
-        if isinstance(x, (int, np.integer)):
-            return str(int(x))
-        if self.dps is None:
-            return repr(float(x))
-        return mpmath.nstr(x, self.dps, min_fixed=-mpmath.inf, max_fixed=mpmath.inf) if x != 0 else "0"
+        return format_number(x, self.dps)
 
     def to_csv(self) -> str:
         buf = io.StringIO()
@@ -120,7 +127,13 @@ class HarmonicTable:
 
 
 def format_from_suffix(path) -> str:
-    """``csv``, ``json`` or ``latex`` from a file name's suffix ``.csv``, ``.json``, ``.tex``."""
+    """``csv``, ``json`` or ``latex`` from a file name's suffix ``.csv``, ``.json``, ``.tex``.
+
+    Examples
+    --------
+    >>> format_from_suffix("harmonics.tex"), format_from_suffix("out/h.csv")
+    ('latex', 'csv')
+    """
     suffix = str(path).rsplit(".", 1)[-1].lower() if "." in str(path) else ""
     fmt = {"csv": "csv", "json": "json", "tex": "latex"}.get(suffix)
     if fmt is None:
@@ -133,17 +146,24 @@ def simple_table(columns: tuple[str, ...], rows: list, fmt: str, caption: str | 
     """A table as CSV (all digits; ``caption`` as ``#`` lines) or LaTeX booktabs (``digits`` significant).
 
     ``header`` replaces the LaTeX column titles (default: ``columns`` with ``_`` escaped).
+
+    Examples
+    --------
+    >>> print(simple_table(("alpha", "overshoot"), [(0.5, 0.1234567)], "csv", caption="PID step"), end="")
+    # PID step
+    alpha,overshoot
+    0.5,0.1234567
+    >>> "0.5 & 0.123" in simple_table(("alpha", "overshoot"), [(0.5, 0.1234567)], "latex", digits=3)
+    True
     """
     comments = [caption] if isinstance(caption, str) and caption else list(caption or [])
 
     def cell(x, tex):
         if isinstance(x, str):
             return x
-        if isinstance(x, (int, np.integer)):
-            return str(int(x))
-        if isinstance(x, mpmath.mpf):
-            return mpmath.nstr(x, digits) if tex else str(x)
-        return f"{float(x):.{digits}g}" if tex else repr(float(x))
+        if tex:
+            return format_number(x, digits)
+        return format_number(x, mpmath.mp.dps if isinstance(x, mpmath.mpf) else None)
 
     if fmt == "csv":
         lines = [f"# {c}" for c in comments] + [",".join(columns)]
@@ -188,7 +208,16 @@ def harmonic_table(model, omega: Any, n_max: int, dps: int | None = None, even: 
 
 def table_from_hosidf(model, omegas: list, ns, N_per_omega: list, dps: int | None = None,
                       even: bool = False, symbol: str = "N") -> HarmonicTable:
-    """A :class:`HarmonicTable` from computed ``N_n`` (one array over ``ns`` per frequency)."""
+    """A :class:`HarmonicTable` from computed ``N_n`` (one array over ``ns`` per frequency).
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> ns = np.array([1, 3])
+    >>> t = table_from_hosidf(HIGS(), [1.0], ns, [HIGS().hosidf(ns, 1.0)])
+    >>> [row[1] for row in t.rows]
+    [1, 3]
+    """
     from . import __version__
 
     rows = []

@@ -49,6 +49,7 @@ class pick(sp.Function):
 
     @classmethod
     def eval(cls, sign, x, y):
+        """``x`` or ``y`` once the sign of ``sign`` is a number; unevaluated (``None``) before."""
         if sign.is_Number:
             return x if sign > 0 else y
         return None

@@ -13,11 +13,13 @@ from __future__ import annotations
 import json
 import random
 from dataclasses import asdict, dataclass
+from functools import partial
 
 import mpmath
 import numpy as np
 import sympy as sp
 
+from .._mp import format_number
 from ..harmonics import coefficients, describing_function
 from ..model import FractionalHIGS
 from ..switching import regime_boundary_frequency, switching_angle
@@ -125,11 +127,8 @@ def _one_line(latex: str) -> str:
     return " ".join(latex.split())
 
 
-def _fmt(x) -> str:
-    if isinstance(x, complex) or isinstance(x, mpmath.mpc):
-        x = complex(x)
-        return f"{x.real:.15g}{x.imag:+.15g}j"
-    return mpmath.nstr(mpmath.mpf(x), 15) if not isinstance(x, float) else f"{x:.15g}"
+#: report values with 15 significant digits
+_fmt = partial(format_number, dps=15)
 
 
 def find_errata() -> list[Erratum]:

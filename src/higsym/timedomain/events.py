@@ -36,7 +36,7 @@ How each case is resolved (all within one interval, with a bounded number of sub
   ``e = 0`` conditions (the sign of ``r`` against ``[0, k_h*de/dt]``) pick the next mode;
 * grazing and sliding: after leaving a face, the integrator must move farther than
   ``tol_u`` (and, for an input linear between samples, than its interpolation error,
-  :func:`graze_tolerance`) into the sector before the departure counts; otherwise the output
+  ``_graze_tolerance``) into the sector before the departure counts; otherwise the output
   slides along the face for the rest of the interval, so a touch of the condition's zero
   never toggles the mode (the Zeno-like chattering of a literal implementation);
 * after :data:`MAX_SUB_EVENTS` events in one interval the rest of it is taken by the
@@ -64,13 +64,13 @@ def _sign(x: float, tol: float) -> int:
     return 0 if abs(x) <= tol else (1 if x > 0 else -1)
 
 
-def upper_stay(s: float, r: float, edot: float, k_h: float, paper: bool) -> float:
+def _upper_stay(s: float, r: float, edot: float, k_h: float, paper: bool) -> float:
     """Positive while the output stays on ``u = k_h*e`` (lobe sign ``s``): eq. ``eq:zeroset2``."""
     g = s * (r - k_h * edot)
-    return max(g, opposing(s, r)) if paper else g
+    return max(g, _opposing(s, r)) if paper else g
 
 
-def opposing(s: float, r: float) -> float:
+def _opposing(s: float, r: float) -> float:
     """Positive while ``D^{1-alpha}(e)*e < 0`` (lobe sign ``s``, ``r = omega_h*D^{1-alpha}(e)``).
 
     The condition that keeps the output on ``u = 0`` (``F_3``), and the second condition of ``F_2``.
@@ -78,7 +78,7 @@ def opposing(s: float, r: float) -> float:
     return -s * r
 
 
-def decide_at_zero(s: int, r: float, edot: float, k_h: float, tol_r: float) -> int:
+def _decide_at_zero(s: int, r: float, edot: float, k_h: float, tol_r: float) -> int:
     """The mode at ``e = 0`` (``u = 0`` there); ``s`` is the sign ``e`` takes next (0: stays 0).
 
     ``F_2`` if ``omega_h*D*de/dt > k_h*(de/dt)**2``, ``F_3`` if ``D*de/dt < 0`` or
@@ -95,20 +95,20 @@ def decide_at_zero(s: int, r: float, edot: float, k_h: float, tol_r: float) -> i
     return INTEGRATOR
 
 
-def initial_mode(e: float, edot: float, u: float, r: float, k_h: float, paper: bool,
+def _initial_mode(e: float, edot: float, u: float, r: float, k_h: float, paper: bool,
                  tol_e: float, tol_u: float, tol_r: float) -> int:
     """The mode of the state ``(e, de/dt, u)`` with integrator rate ``r`` (``u`` in the sector)."""
     s = _sign(e, tol_e)
     if s == 0:
-        return decide_at_zero(_sign(edot, tol_r), r, edot, k_h, tol_r)
-    if abs(u - k_h * e) <= tol_u and upper_stay(s, r, edot, k_h, paper) > 0:
+        return _decide_at_zero(_sign(edot, tol_r), r, edot, k_h, tol_r)
+    if abs(u - k_h * e) <= tol_u and _upper_stay(s, r, edot, k_h, paper) > 0:
         return UPPER_GAIN
-    if abs(u) <= tol_u and opposing(s, r) > 0:
+    if abs(u) <= tol_u and _opposing(s, r) > 0:
         return LOWER_GAIN
     return INTEGRATOR
 
 
-def initial_output(alpha: float, omega_h: float, k_h: float, e0: float, u0, tol_u: float) -> float:
+def _initial_output(alpha: float, omega_h: float, k_h: float, e0: float, u0, tol_u: float) -> float:
     """The output at the first sample: ``u0`` (``None``: at rest, 0), checked against the sector.
 
     For ``alpha = 0`` the integrator mode is algebraic (``x_h = omega_h*e``, eq. ``eq.FrHIGSSS``),
@@ -145,7 +145,7 @@ class Interval:
 
     def __init__(self, h, e0, e1, d0, d1, J0, J1, r0, r1, graze=0.0, terms=()):
         self.h, self.e0, self.e1, self.d0, self.d1 = h, e0, e1, d0, d1
-        self.graze = graze  # departures from a face smaller than this are slides (see graze_tolerance)
+        self.graze = graze  # departures from a face smaller than this are slides (see _graze_tolerance)
         if not math.isfinite(r0):  # a rate unbounded at t0 that no term carries: the secant
             r0 = (J1 - J0) / h
         self.sJ0, self.sJ1, self.sr0, self.sr1 = J0, J1, r0, r1
@@ -193,25 +193,25 @@ class Interval:
         return v + self._rate(tau) if self.terms else v
 
 
-def causal_terms(alpha: float, omega_h: float, kink: float, step: float = 0.0) -> tuple:
+def _causal_terms(alpha: float, omega_h: float, kink: float, step: float = 0.0) -> tuple:
     """The closed-form terms of an interval of a piecewise-linear input (``0 < alpha < 1``).
 
     ``kink``: the change of slope at the interval's start (the slope itself on the first
     interval, the input being at rest before it): ``omega_h*kink*tau**(1+alpha)/Gamma(2+alpha)``.
     ``step``: ``e(t0)`` on the first interval: ``omega_h*step*tau**alpha/Gamma(1+alpha)``.
     """
-    terms = ((kink_coefficient(alpha, omega_h, kink), 1 + alpha, 0.0),) if kink else ()
+    terms = ((_kink_coefficient(alpha, omega_h, kink), 1 + alpha, 0.0),) if kink else ()
     if step:
-        terms += ((step_coefficient(alpha, omega_h, step), alpha, 0.0),)
+        terms += ((_step_coefficient(alpha, omega_h, step), alpha, 0.0),)
     return terms
 
 
-def kink_coefficient(alpha: float, omega_h: float, kink):
+def _kink_coefficient(alpha: float, omega_h: float, kink):
     """``C`` of the term ``C*tau**(1+alpha)`` that a change of slope ``kink`` puts into ``J`` (floats or arrays)."""
     return omega_h * kink * _gammas(alpha)[1]
 
 
-def step_coefficient(alpha: float, omega_h: float, step):
+def _step_coefficient(alpha: float, omega_h: float, step):
     """``C`` of the term ``C*tau**alpha`` that a step ``e(t0)`` from rest puts into ``J``."""
     return omega_h * step * _gammas(alpha)[0]
 
@@ -221,12 +221,12 @@ def _gammas(alpha: float) -> tuple[float, float]:
     return 1 / math.gamma(1 + alpha), 1 / math.gamma(2 + alpha)
 
 
-def terms_at_end(terms: tuple, h: float) -> tuple[float, float]:
+def _terms_at_end(terms: tuple, h: float) -> tuple[float, float]:
     """``(J, r)`` of ``terms`` at ``tau = h`` (what a memory's totals include of them)."""
     return (sum(C * h**p for C, p, _ in terms), sum(C * p * h ** (p - 1) for C, p, _ in terms))
 
 
-def graze_tolerance(k_h: float, e_prev: float, e0: float, e1: float, J_prev: float, J0: float, J1: float) -> float:
+def _graze_tolerance(k_h: float, e_prev: float, e0: float, e1: float, J_prev: float, J0: float, J1: float) -> float:
     """Departures from a face below this are slides, for an input linear between samples.
 
     The kinks of a piecewise-linear input make the integrator leave a face it would slide
@@ -278,9 +278,9 @@ def advance(mode: int, u: float, iv: Interval, k_h: float, paper: bool,
             if s1 * w > tol_u and s1 * (k_h * e1 - w) > tol_u:
                 return mode, w, False
         elif mode == UPPER_GAIN:
-            if upper_stay(s1, iv.r1, iv.d1, k_h, paper) > 0 and upper_stay(s1, iv.r0, iv.d0, k_h, paper) > 0:
+            if _upper_stay(s1, iv.r1, iv.d1, k_h, paper) > 0 and _upper_stay(s1, iv.r0, iv.d0, k_h, paper) > 0:
                 return mode, k_h * e1, False
-        elif opposing(s1, iv.r1) > 0 and opposing(s1, iv.r0) > 0:
+        elif _opposing(s1, iv.r1) > 0 and _opposing(s1, iv.r0) > 0:
             return mode, 0.0, False
     return _advance_with_events(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, t0, events)
 
@@ -310,14 +310,14 @@ def _advance_with_events(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, t0, event
         sa = _sign(iv.E(a), tol_e)
         if sa == 0 and zero_done_at != a:  # at a zero of e the output is 0; the e = 0 conditions decide
             u = 0.0
-            switch(a, decide_at_zero(s1 if s1 else _sign(iv.Ed(a), tol_r), iv.R(a), iv.Ed(a), k_h, tol_r))
+            switch(a, _decide_at_zero(s1 if s1 else _sign(iv.Ed(a), tol_r), iv.R(a), iv.Ed(a), k_h, tol_r))
             zero_done_at = a
         # the end of this lobe: a zero crossing of e inside (a, h], or h
         b = _root(iv.E, a, h) if sa * s1 < 0 else h
         s = sa if sa else (s1 if s1 else _sign(iv.E((a + b) / 2), tol_e))
         if s == 0:  # e = 0 throughout: the sector is the point u = 0
             u = 0.0
-            switch(a, decide_at_zero(0, iv.R(b), iv.Ed(b), k_h, tol_r))
+            switch(a, _decide_at_zero(0, iv.R(b), iv.Ed(b), k_h, tol_r))
             a = zero_done_at = b
             continue
         if mode == INTEGRATOR:
@@ -339,17 +339,17 @@ def _advance_with_events(mode, u, iv, k_h, paper, tol_e, tol_u, tol_r, t0, event
                 a = b
                 continue
             u = k_h * iv.E(tau) if face == UPPER_GAIN else 0.0
-            stays = (upper_stay(s, iv.R(tau), iv.Ed(tau), k_h, paper) if face == UPPER_GAIN
-                     else opposing(s, iv.R(tau))) > 0
+            stays = (_upper_stay(s, iv.R(tau), iv.Ed(tau), k_h, paper) if face == UPPER_GAIN
+                     else _opposing(s, iv.R(tau))) > 0
             if stays:
                 switch(tau, face)
             a = tau
             continue
         if mode == UPPER_GAIN:
-            g = lambda tau: upper_stay(s, iv.R(tau), iv.Ed(tau), k_h, paper)  # noqa: E731
+            g = lambda tau: _upper_stay(s, iv.R(tau), iv.Ed(tau), k_h, paper)  # noqa: E731
             on_face = lambda tau: k_h * iv.E(tau)  # noqa: E731
         else:
-            g = lambda tau: opposing(s, iv.R(tau))  # noqa: E731
+            g = lambda tau: _opposing(s, iv.R(tau))  # noqa: E731
             on_face = lambda tau: 0.0  # noqa: E731
         ga, gb = g(a), g(b)
         if ga > 0 and gb > 0:
@@ -369,7 +369,7 @@ def _finish(mode, u, iv, k_h, tol_e, tol_r, switch, fallback=False):
     """Clip to the sector at the interval's end; at ``e = 0`` the ``e = 0`` conditions decide."""
     e1 = iv.e1
     if _sign(e1, tol_e) == 0:
-        mode = decide_at_zero(_sign(iv.d1, tol_r), iv.r1, iv.d1, k_h, tol_r)
+        mode = _decide_at_zero(_sign(iv.d1, tol_r), iv.r1, iv.d1, k_h, tol_r)
         switch(iv.h, mode)
         return mode, 0.0, fallback
     lo, hi = (0.0, k_h * e1) if e1 > 0 else (k_h * e1, 0.0)
@@ -386,7 +386,7 @@ def _catch_up(mode, u, iv, a, k_h, paper, tol_e, tol_u, tol_r, switch):
     cand = u + iv.J1 - iv.J(a) if mode == INTEGRATOR else (k_h * e1 if mode == UPPER_GAIN else 0.0)
     lo, hi = (0.0, k_h * e1) if e1 > 0 else (k_h * e1, 0.0)
     u = min(max(cand, lo), hi)
-    mode = initial_mode(e1, iv.d1, u, iv.r1, k_h, paper, tol_e, tol_u, tol_r)
+    mode = _initial_mode(e1, iv.d1, u, iv.r1, k_h, paper, tol_e, tol_u, tol_r)
     switch(iv.h, mode)
     return _finish(mode, u, iv, k_h, tol_e, tol_r, switch, fallback=True)
 
@@ -425,7 +425,4 @@ def region(e: float, edot: float, u: float, D: float, omega_h: float, k_h: float
     return INTEGRATOR
 
 
-__all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "advance",
-           "causal_terms", "kink_coefficient", "step_coefficient", "terms_at_end",
-           "decide_at_zero", "graze_tolerance", "initial_mode", "initial_output", "opposing",
-           "region", "upper_stay"]
+__all__ = ["INTEGRATOR", "UPPER_GAIN", "LOWER_GAIN", "VARIANTS", "MAX_SUB_EVENTS", "Interval", "advance", "region"]

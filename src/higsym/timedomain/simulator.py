@@ -42,12 +42,12 @@ from .events import (
     LOWER_GAIN,
     UPPER_GAIN,
     Interval,
+    _graze_tolerance,
+    _initial_mode,
+    _initial_output,
+    _kink_coefficient,
+    _step_coefficient,
     advance,
-    graze_tolerance,
-    initial_mode,
-    initial_output,
-    kink_coefficient,
-    step_coefficient,
 )
 from .operators import PeriodicSignal, causal_integral_and_rate
 
@@ -92,14 +92,14 @@ class Simulation:
         return ax
 
 
-def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1) -> dict:
+def _grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1) -> dict:
     """What the interval kernel needs on the grid, as arrays over the samples or the intervals.
 
     ``t, e, J`` on the samples; ``d0, d1, r0, r1`` (one-sided ``de/dt`` and ``r`` at each
     interval's ends) and ``J0, J1`` (the drive at the ends without the closed-form terms) on
     the intervals; for a causal ``0 < alpha < 1`` also ``kink`` (the coefficient of each
     interval's ``tau**(1+alpha)`` term) and ``step`` (that of the first interval's
-    ``tau**alpha`` term), see :func:`~higsym.timedomain.events.causal_terms`.
+    ``tau**alpha`` term), see ``_causal_terms``.
     """
     h = float(t[1] - t[0])
     q = 1.0 - alpha
@@ -123,10 +123,10 @@ def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method
     J, r = omega_h * Jm, omega_h * rm
     out = dict(t=t, e=e, J=J, J0=J[:-1], J1=J[1:].copy(), d0=slope, d1=slope, r0=r[:-1].copy(), r1=r[1:].copy())
     if alpha < 1:
-        kink = kink_coefficient(alpha, omega_h, np.diff(slope, prepend=0.0))
+        kink = _kink_coefficient(alpha, omega_h, np.diff(slope, prepend=0.0))
         out["J1"] -= kink * h ** (1 + alpha)
         out["r1"] -= kink * (1 + alpha) * h**alpha
-        step = step_coefficient(alpha, omega_h, float(e[0]))
+        step = _step_coefficient(alpha, omega_h, float(e[0]))
         out["J1"][0] -= step * h**alpha
         out["r1"][0] -= step * alpha * h ** (alpha - 1)
         if step:
@@ -135,11 +135,11 @@ def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method
     return out
 
 
-def run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, linear: bool = False):
-    """The event loop over the intervals of :func:`grid_data`; returns ``(u, mode, events, fallbacks)``.
+def _run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, linear: bool = False):
+    """The event loop over the intervals of :func:`_grid_data`; returns ``(u, mode, events, fallbacks)``.
 
     ``linear``: the input is linear between samples (``method="causal"``), so departures from
-    a face within its interpolation error are slides (:func:`~higsym.timedomain.events.graze_tolerance`).
+    a face within its interpolation error are slides (``_graze_tolerance``).
     """
     paper = check_variant(variant)
     t, e, J = data["t"], data["e"], data["J"]
@@ -149,7 +149,7 @@ def run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, 
     scale_r = max(float(finite_r.max()) if finite_r.size else 0.0, k_h * float(np.max(np.abs(d0))), 1e-300)
     tol_e, tol_u, tol_r = REL_TOL_E * scale_e, REL_TOL_U * k_h * scale_e, REL_TOL_R * scale_r
     e0 = float(e[0])
-    u = initial_output(alpha, omega_h, k_h, e0, u0, tol_u)
+    u = _initial_output(alpha, omega_h, k_h, e0, u0, tol_u)
     n = t.size
     h = float(t[1] - t[0])
     kink = data.get("kink")
@@ -159,7 +159,7 @@ def run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, 
     iv0 = Interval(h, e0, float(e[1]), float(d0[0]), float(data["d1"][0]), float(data["J0"][0]),
                    float(data["J1"][0]), float(r0[0]), float(data["r1"][0]), 0.0, first_terms)
     # a rate unbounded at t0 (a step into alpha < 1) is the first interval's step term, read near t0
-    mode = initial_mode(e0, iv0.d0, u, iv0.r0, k_h, paper, tol_e, tol_u, tol_r)
+    mode = _initial_mode(e0, iv0.d0, u, iv0.r0, k_h, paper, tol_e, tol_u, tol_r)
     events = [(float(t[0]), mode)]
     u_out = np.empty(n)
     m_out = np.empty(n, dtype=np.int8)
@@ -169,7 +169,7 @@ def run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, 
     kl = kink.tolist() if kink is not None else None
     if linear:
         gz = np.zeros(n - 1)
-        gz[1:] = graze_tolerance(k_h, e[:-2], e[1:-1], e[2:], J[:-2], J[1:-1], J[2:])
+        gz[1:] = _graze_tolerance(k_h, e[:-2], e[1:-1], e[2:], J[:-2], J[1:-1], J[2:])
         gzl = gz.tolist()
     else:
         gzl = [0.0] * (n - 1)
@@ -253,8 +253,8 @@ def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: 
         raise ValueError(f"periods applies to method='periodic' only; got periods={periods} with method='causal'")
     if u0 is not None:
         u0 = check_finite_scalar("u0", u0)
-    data = grid_data(alpha, omega_h, t, e, method, periods)
-    u, mode, events, fallbacks = run(data, alpha, omega_h, k_h, variant, u0, linear=method == "causal")
+    data = _grid_data(alpha, omega_h, t, e, method, periods)
+    u, mode, events, fallbacks = _run(data, alpha, omega_h, k_h, variant, u0, linear=method == "causal")
     return Simulation(t=data["t"], e=data["e"], u=u, mode=mode, events=events, method=method, variant=variant,
                       fallbacks=fallbacks)
 

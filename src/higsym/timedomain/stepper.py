@@ -26,12 +26,12 @@ from .._params import (
 from .events import (
     INTEGRATOR,
     Interval,
+    _causal_terms,
+    _graze_tolerance,
+    _initial_mode,
+    _initial_output,
+    _terms_at_end,
     advance,
-    causal_terms,
-    graze_tolerance,
-    initial_mode,
-    initial_output,
-    terms_at_end,
 )
 from .memory import MEMORIES, make_memory
 from .operators import reciprocal_gamma
@@ -126,9 +126,9 @@ class Stepper:
         elif self._C:
             near, far = (hi, lo) if self.impulse * e0 > 0 else (lo, hi)
             self.u = near
-            if initial_mode(e0, slope, near, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r) == INTEGRATOR:
+            if _initial_mode(e0, slope, near, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r) == INTEGRATOR:
                 self.u = far  # the memory term's unbounded fall carries the output across the sector at once
-        self.mode = initial_mode(e0, slope, self.u, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r)
+        self.mode = _initial_mode(e0, slope, self.u, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r)
         self.events.append((0.0, self.mode))
 
     def step(self, e: float) -> float:
@@ -141,20 +141,20 @@ class Stepper:
         tol_e = REL_TOL_E * max(self.scale_e, 1e-300)
         tol_u = REL_TOL_U * self.k_h * max(self.scale_e, 1e-300)
         if self.j < 0:  # the first sample: the state starts here
-            self.u = initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0, tol_u)
+            self.u = _initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0, tol_u)
         else:
             slope = (e - self.e) / self.h
             if math.isfinite(r):
                 self.scale_r = max(self.scale_r, abs(r), self.k_h * abs(slope))
             tol_r = REL_TOL_R * max(self.scale_r, 1e-300)
             start = self.j * self.h
-            graze = (graze_tolerance(self.k_h, self._e_prev, self.e, e, self._J_prev, self.J, J)
+            graze = (_graze_tolerance(self.k_h, self._e_prev, self.e, e, self._J_prev, self.J, J)
                      if self.j >= 1 else 0.0)
             J0, J1, r0, r1, terms = self.J, J, r_prev, r, ()
             if 0 < self.alpha < 1:  # the kink (and the step at t0) in closed form, as simulate does
-                terms = causal_terms(self.alpha, self.omega_h, slope - self._slope,
+                terms = _causal_terms(self.alpha, self.omega_h, slope - self._slope,
                                      self.e if self.j == 0 else 0.0)
-                dJ, dr = terms_at_end(terms, self.h)
+                dJ, dr = _terms_at_end(terms, self.h)
                 J1, r1 = J1 - dJ, r1 - dr
                 if self.j == 0 and self.e:
                     r0 = 0.0

@@ -1,0 +1,55 @@
+"""The documentation contract: every public module declares ``__all__``, and every public function
+and class it lists has a numpydoc docstring with an ``Examples`` section (run by the doctests)."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import inspect
+import pkgutil
+import re
+from pathlib import Path
+
+import pytest
+
+import higsym
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def public_modules() -> list[str]:
+    names = ["higsym"]
+    for info in pkgutil.walk_packages(higsym.__path__, "higsym."):
+        if not any(part.startswith("_") for part in info.name.split(".")[1:]):
+            names.append(info.name)
+    return names
+
+
+def public_objects():
+    for name in public_modules():
+        module = importlib.import_module(name)
+        for attr in getattr(module, "__all__", ()):
+            obj = getattr(module, attr)
+            if (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == name:
+                yield f"{name}.{attr}", obj
+
+
+EXAMPLES = re.compile(r"^Examples\n-{8,}\n(.*\n)*?>>> ", re.M)
+
+
+@pytest.mark.parametrize("name", public_modules())
+def test_every_public_module_declares_all(name):
+    assert isinstance(getattr(importlib.import_module(name), "__all__", None), list), name
+
+
+def test_every_public_function_and_class_has_a_numpydoc_example():
+    objects = dict(public_objects())
+    assert len(objects) > 50  # the walk found the API
+    missing = sorted(name for name, obj in objects.items() if not EXAMPLES.search(inspect.getdoc(obj) or ""))
+    assert not missing, f"{len(missing)} of {len(objects)} lack an Examples section with a doctest: {missing}"
+
+
+def test_the_documentation_landing_page_runs():
+    result = doctest.testfile(str(ROOT / "docs" / "index.md"), module_relative=False,
+                              optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0 and result.failed == 0
