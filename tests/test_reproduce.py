@@ -32,7 +32,7 @@ def test_reproduce_writes_every_figure_table_and_report(out, capsys):
     assert all(p.stat().st_size > 0 for p in out.iterdir())
     assert not [n for n in names if n.startswith(".")]  # no temporary leftovers
     index = (out / "index.md").read_text()
-    assert all(f"({stem}.png)" in index for stem in (*plots.FIGURES, *plots.RESULT_FIGURES))
+    assert all(f"({stem}.png)" in index for stem in plots.FIGURES)
     assert json.loads((out / "verification.json").read_text())["passed"] is True
 
 
@@ -76,8 +76,12 @@ def test_figures_hold_the_expected_curves():
     for line in fig.axes[0].lines:
         e, u = line.get_xdata(), line.get_ydata()
         assert np.all(e * u >= -1e-12) and np.all(np.abs(u) <= np.abs(e) + 1e-9)  # inside the sector
-    for fn in plots.FIGURES.values():  # every axis labelled, mathtext for the paper's symbols
-        f = fn()
+    from higsym.loop import pid_loop
+
+    small = {"fig_closed_loop_sensitivity": {1.0: pid_loop(1.0).closed_loop_hosidf([1e3, 1e4], n_max=5,
+                                                                                  progress=False)}}
+    for stem, fn in plots.FIGURES.items():  # every axis labelled, mathtext for the paper's symbols
+        f = fn(small.get(stem))
         for ax in f.axes:
             assert ax.get_xlabel() or ax.get_shared_x_axes().get_siblings(ax) != [ax], (fn.__name__, "x")
             assert ax.get_ylabel() or ax.get_shared_y_axes().get_siblings(ax) != [ax], (fn.__name__, "y")

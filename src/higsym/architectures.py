@@ -321,6 +321,7 @@ class ThirdHarmonicCurves:
     n3_a: np.ndarray
     phase_b: np.ndarray
     n3_b: np.ndarray
+    omega: float = math.nan  # the frequency, rad/s
 
     def at_equal_phase(self, points: int = 400) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(phase, |N_3^a|, |N_3^b|)`` on a common phase grid inside both ranges (linear interpolation)."""
@@ -348,7 +349,7 @@ def third_harmonic_curves(omega: Any, omega_r: Any = 1.0, k_h: Any = 1.0, sample
     for kind in ("a", "b"):
         N = np.array([_architecture(kind, x, wr, kh).hosidf(np.array([1, 3]), w) for x in xs])
         cols += [np.degrees(np.angle(N[:, 0])), np.abs(N[:, 1])]
-    return ThirdHarmonicCurves(xs, *cols)
+    return ThirdHarmonicCurves(xs, *cols, omega=w)
 
 
 def _phase_deg(model, omega: float) -> float:

@@ -27,6 +27,7 @@ from typing import Callable
 
 import numpy as np
 
+from . import plots
 from ._io import atomic_write
 from .model import ALPHAS, FractionalHIGS
 from .tables import harmonic_table, simple_table
@@ -94,10 +95,6 @@ def _prepare(outdir: Path) -> None:
     outdir.mkdir(parents=True, exist_ok=True)
 
 
-#: the closed-loop HOSIDF figure and table: the PID loop (paper variant) at these alpha
-CLOSED_LOOP_ALPHAS = (1.0, 0.68, 0.3)
-
-
 def main(out: str = "out", notebooks: bool = True, verification: bool = True,
          pd_poles: tuple = (None, 10.0, 100.0), closed_loop_frequencies: int = 40) -> int:
     outdir = Path(out)
@@ -151,12 +148,10 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
         return names
 
     def figures():
-        from . import plots
-
         names = []
-        for stem, fn in plots.FIGURES.items():
-            fig = fn(responses) if stem == "fig_VaryAlpha" else fn()
-            names += _save_figure(fig, outdir, stem)
+        for stem, fn in plots.FIGURES.items():  # each drawn from the results computed once, here or in a step
+            data = results.get(stem)
+            names += _save_figure(fn(plots.paper_data(stem) if data is None else data), outdir, stem)
         return names
 
     def pid_table():
@@ -178,32 +173,29 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
     def closed_loop():
         from concurrent.futures import ProcessPoolExecutor
 
-        from . import plots
         from .loop import pid_loop
 
         w_cl = np.logspace(np.log10(50.0), 4, closed_loop_frequencies)
-        results = {}
+        loops = results["fig_closed_loop_sensitivity"] = {}
         with ProcessPoolExecutor(max_workers=2) as pool:
-            for a in CLOSED_LOOP_ALPHAS:
-                results[a] = pid_loop(a).closed_loop_hosidf(w_cl, n_max=101, executor=pool, progress=False)
-                r = results[a]
+            for a in plots.CLOSED_LOOP_ALPHAS:
+                loops[a] = r = pid_loop(a).closed_loop_hosidf(w_cl, n_max=101, executor=pool, progress=False)
                 print(f"    alpha = {a:g}: {w_cl.size - len(r.failures)} of {w_cl.size} orbits, "
                       f"largest |S_1 - S_DF|/|S_1| = {np.nanmax(r.df_error):.3g}", flush=True)
-        names = _save_figure(plots.fig_closed_loop_sensitivity(results), outdir, "fig_closed_loop_sensitivity")
         rows = []
-        for a, r in results.items():
+        for a, r in loops.items():
             for j, x in enumerate(r.omega):
                 S = r.S[:, j]
                 rows.append((a, x, abs(S[0]), float(np.degrees(np.angle(S[0]))), abs(r.e_df[0, j]), r.df_error[j],
                              abs(S[1]), abs(S[2]), r.sigma_2[j], r.rms_excess_df[j]))
-        names += _write_table(outdir, "pid_closed_loop_sensitivity",
+        names = _write_table(outdir, "pid_closed_loop_sensitivity",
                               ("alpha", "omega", "abs_S1", "phase_S1_deg", "abs_S_DF", "df_error", "abs_S3", "abs_S5",
                                "sigma_2", "rms_excess_df"), rows,
                               "PID loop (ideal PD, paper variant), r = sin(omega*t): exact periodic orbits (harmonic "
                               "balance, 2048 samples per period); S_DF = 1/(1 + L_DF); df_error = |S_1 - S_DF|/|S_1|; "
                               "sigma_2 = (sqrt(sum |S_n|^2) - |S_1|)/|S_1|, n <= 101; rms_excess_df = "
                               "sqrt(sum |S_n|^2)/|S_DF| - 1; NaN where no orbit was found")
-        failures = {a: sorted(r.failures) for a, r in results.items() if r.failures}
+        failures = {a: sorted(r.failures) for a, r in loops.items() if r.failures}
         if failures:
             print(f"    no orbit (reported as NaN): {failures}", flush=True)
         return names
@@ -236,18 +228,17 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
             return []
         return execute_notebooks(outdir, progress=progress)
 
-    from .closedloop import step_response
-
+    results: dict = {}  # figure stem -> the results a step computed for it
     run("describing-function table", df_table)
     run("harmonic tables", harmonic_tables)
     run("architecture tables", architecture_tables)
     t0 = time.perf_counter()
-    responses = [step_response(a, variant=v) for v in ("paper", "projection") for a in ALPHAS]
+    results["fig_VaryAlpha"] = plots.paper_data("fig_VaryAlpha")
     progress(f"PID step responses for alpha in {ALPHAS}, both variants ({time.perf_counter() - t0:.1f} s)")
     run(f"PID metrics, PD poles {['ideal' if f is None else f'{f:g} omega_t' for f in pd_poles]}", pid_table)
-    run("figures", figures)
     run(f"closed-loop HOSIDFs of the PID loop at {closed_loop_frequencies} frequencies, alpha in "
-        f"{CLOSED_LOOP_ALPHAS}", closed_loop)
+        f"{plots.CLOSED_LOOP_ALPHAS}", closed_loop)
+    run("figures", figures)
     run("errata", errata_report)
     if verification:
         run("verification", verification_report)
@@ -257,10 +248,8 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
     figs = [n for names in written.values() for n in names if n.endswith(".png")]
     lines = ["# higsym: regenerated results", "",
              "Generated by `higsym reproduce`. Figures are named after the paper's labels.", ""]
-    from . import plots
-
     for n in figs:
-        fn = plots.FIGURES.get(n[:-4]) or plots.RESULT_FIGURES.get(n[:-4])
+        fn = plots.FIGURES.get(n[:-4])
         caption = (fn.__doc__ or "").strip().splitlines()[0] if fn is not None else ""
         lines += [f"## {n[:-4]}", "", f"![{n[:-4]}]({n})", "", f"{caption} ([pdf]({n[:-4]}.pdf))", ""]
     lines += ["## Tables and reports", ""]
