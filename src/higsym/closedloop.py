@@ -49,7 +49,14 @@ DEFAULT_STEP = 2e-6
 
 @dataclass(frozen=True)
 class PIDParameters:
-    """Section IV's controller: all derived from ``omega_c``."""
+    """Section IV's controller: all derived from ``omega_c``.
+
+    Examples
+    --------
+    >>> p = PIDParameters()
+    >>> round(p.omega_c / (2 * math.pi), 9), round(p.omega_t / p.omega_d, 3)
+    (100.0, 3.24)
+    """
 
     omega_c: float = OMEGA_C
     k_h: float = 1.0
@@ -74,7 +81,14 @@ class PIDParameters:
 
 @dataclass
 class StepResponse:
-    """The closed-loop unit-step response: arrays and metrics (2 % settling band, 10-90 % rise)."""
+    """The closed-loop unit-step response: arrays and metrics (2 % settling band, 10-90 % rise).
+
+    Examples
+    --------
+    >>> r = step_response(1.0, t_end=0.01, step=1e-5)
+    >>> r.variant, round(r.overshoot, 1), r.t.shape
+    ('paper', 47.6, (1001,))
+    """
 
     alpha: float
     step: float
@@ -153,6 +167,12 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
     ValueError
         For alpha outside [0, 1], ``t_end`` or ``step`` not positive and finite, fewer than
         10 steps, an unknown ``variant`` or ``memory``, a step that does not resolve the loop.
+
+    Examples
+    --------
+    >>> r = step_response(0.5, t_end=0.01, step=1e-5)
+    >>> bool(r.y[0] == 0.0), bool(r.overshoot > 0)
+    (True, True)
     """
     from .loop import pid_loop
 
@@ -169,7 +189,15 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
 
 
 def linear_reference(t: np.ndarray, params: PIDParameters = PIDParameters()) -> np.ndarray:
-    """python-control's step response of the ideal linear loop: eq. ``Cpid`` with ``I = 1/s``, ``P = 1/s^2``."""
+    """python-control's step response of the ideal linear loop: eq. ``Cpid`` with ``I = 1/s``, ``P = 1/s^2``.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 0.05, 501)
+    >>> y = linear_reference(t)
+    >>> bool(y[0] == 0), round(float(y.max()), 2)
+    (True, 1.61)
+    """
     import control as ct
 
     p = params
@@ -181,7 +209,14 @@ def linear_reference(t: np.ndarray, params: PIDParameters = PIDParameters()) -> 
 
 def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.05, variant: str = "paper",
                       memory: str = "compressed") -> dict:
-    """Relative change of overshoot and settling time when the step is halved."""
+    """Relative change of overshoot and settling time when the step is halved.
+
+    Examples
+    --------
+    >>> c = convergence_study(1.0, step=1e-5, t_end=0.01)
+    >>> bool(c["overshoot_change"] < 1e-4)
+    True
+    """
     _, _, change, _ = halve_until_converged(
         lambda hh: step_response(alpha, t_end, hh, variant=variant, memory=memory), step, _compared, 0.0, 0)
     return {"alpha": float(alpha), "step": step, "variant": variant,
@@ -194,7 +229,13 @@ def _compared(r: StepResponse) -> dict:
 
 
 def proper_pd_step(omega_f: float) -> float:
-    """The step for a proper PD with pole ``omega_f``: ``DEFAULT_STEP``, or ``0.25/omega_f`` if smaller."""
+    """The step for a proper PD with pole ``omega_f``: ``DEFAULT_STEP``, or ``0.25/omega_f`` if smaller.
+
+    Examples
+    --------
+    >>> proper_pd_step(1e3) == DEFAULT_STEP, proper_pd_step(1e6)
+    (True, 2.5e-07)
+    """
     return min(DEFAULT_STEP, 0.25 / omega_f)
 
 
@@ -205,6 +246,12 @@ def pd_pole_study(alpha: Any, factors=(10, 30, 100, 300, 1000), variant: str = "
     Returns the overshoots, the ideal-PD overshoot, and from the last three (geometric) factors
     the Aitken estimate of the limit as ``omega_f`` grows and the rate ``p`` of
     ``|overshoot - limit| ~ omega_f**-p``; ``gap_to_ideal`` is ``limit - ideal``.
+
+    Examples
+    --------
+    >>> study = pd_pole_study(0.0, factors=(10, 30, 100), t_end=0.01)
+    >>> bool(study["overshoot"][0] > study["overshoot"][-1] > study["ideal"])   # the proper PD tends to the ideal
+    True
     """
     fs = [float(f) for f in factors]
     if len(fs) < 3:
@@ -226,6 +273,12 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
 
     Starts at :data:`DEFAULT_STEP` (ideal PD) or :func:`proper_pd_step`; at most ``refinements``
     halvings; the row reports the changes at the last halving and whether they are within ``tol``.
+
+    Examples
+    --------
+    >>> row = converged_response(1.0, t_end=0.01, refinements=1)
+    >>> row["step_s"], round(row["overshoot_pct"], 2), row["converged"]
+    (1e-06, 47.58, True)
     """
     wf = None if omega_f is None else float(omega_f)
     h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
@@ -247,6 +300,12 @@ def metrics_table(alphas=ALPHAS, variants=("paper", "projection"), pd_poles=(Non
 
     Each row is :func:`converged_response`; ``executor`` (any ``concurrent.futures.Executor``)
     runs the rows in parallel; ``progress`` is called with each row as it is done.
+
+    Examples
+    --------
+    >>> rows = metrics_table(alphas=(1.0,), variants=("paper",), pd_poles=(None,), t_end=0.01)
+    >>> rows[0]["pd"], rows[0]["converged"]
+    ('ideal', True)
     """
     jobs = [(a, v, None if f is None else float(f) * params.omega_t) for a in alphas for v in variants
             for f in pd_poles]

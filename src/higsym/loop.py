@@ -188,7 +188,17 @@ class _ElementRunner:
 
 @dataclass
 class LoopResponse:
-    """A simulated loop: signals on ``t``, the element's mode trace, and metrics (:meth:`metrics`)."""
+    """A simulated loop: signals on ``t``, the element's mode trace, and metrics (:meth:`metrics`).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> s = ct.tf("s")
+    >>> r = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).step(t_end=20.0)
+    >>> round(r.overshoot(), 1), sorted(r.metrics())[:3]
+    (58.4, ['max_error', 'overshoot_pct', 'peak_control'])
+    """
 
     t: np.ndarray
     r: np.ndarray
@@ -246,7 +256,13 @@ class LoopResponse:
 
 
 def relative_change(a: float, b: float) -> float:
-    """``|a - b|/|b|``: 0 where both are equal (both inf or both NaN too), inf where ``b`` is 0 or not finite."""
+    """``|a - b|/|b|``: 0 where both are equal (both inf or both NaN too), inf where ``b`` is 0 or not finite.
+
+    Examples
+    --------
+    >>> relative_change(1.01, 1.0) < 0.0101, relative_change(float("inf"), float("inf")), relative_change(1.0, 0.0)
+    (True, 0.0, inf)
+    """
     if a == b or (math.isnan(a) and math.isnan(b)):
         return 0.0
     return abs(a - b) / abs(b) if b and math.isfinite(b) else math.inf
@@ -254,7 +270,15 @@ def relative_change(a: float, b: float) -> float:
 
 def halve_until_converged(run, h: float, metrics, tol: float, refinements: int):
     """Run at ``h`` and ``h/2``, halving again (at most ``refinements`` times) until every entry of
-    ``metrics(result)`` changes by at most ``tol``; returns ``(finer result, its step, changes, converged)``."""
+    ``metrics(result)`` changes by at most ``tol``; returns ``(finer result, its step, changes, converged)``.
+
+    Examples
+    --------
+    >>> run = lambda h: 1.0 + h        # a result whose error is first order in the step
+    >>> result, h, changes, converged = halve_until_converged(run, 0.1, lambda r: {"value": r}, 1e-2, 4)
+    >>> h, converged                   # 0.1 -> 0.00625: the last halving changed it by 0.6 %
+    (0.00625, True)
+    """
     coarse = run(h)
     for k in range(refinements + 1):
         fine = run(h / 2)
@@ -277,14 +301,28 @@ def _crossing(t, y, level):
 
 
 def rise_time(t: np.ndarray, y: np.ndarray, final: float) -> float:
-    """From 10 % to 90 % of ``final``, interpolated between samples (NaN for ``final = 0``)."""
+    """From 10 % to 90 % of ``final``, interpolated between samples (NaN for ``final = 0``).
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 1, 101)
+    >>> round(rise_time(t, t, 1.0), 12)   # a ramp: from 0.1 to 0.9
+    0.8
+    """
     if not final:
         return math.nan
     return _crossing(t, y / final, 0.9) - _crossing(t, y / final, 0.1)
 
 
 def settling_time(t: np.ndarray, y: np.ndarray, final: float, band: float = 0.02) -> float:
-    """Last time ``|y - final| > band*|final|``, interpolated; ``inf`` if not settled by the end."""
+    """Last time ``|y - final| > band*|final|``, interpolated; ``inf`` if not settled by the end.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 1, 1001)
+    >>> round(settling_time(t, 1 - np.exp(-10 * t), 1.0), 3)   # exp(-10 t) = 0.02 at t = ln(50)/10
+    0.391
+    """
     if not final:
         return math.nan
     out = np.abs(y - final) > band * abs(final)
@@ -616,6 +654,15 @@ class CircleCriterion:
     ``certified`` when the linear loop seen by the core, ``G``, is stable and
     ``Re(1 + k*G(j*omega)) > 0`` for every ``omega``; ``margin`` is the minimum of that real
     part (over the grid and ``omega`` to 0 and infinity), at ``worst_omega``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import FractionalHIGS
+    >>> s = ct.tf("s")
+    >>> c = circle_criterion(Loop(1 / ((s + 1) * (s + 2)), FractionalHIGS(0.7, 1.0, 2.0), pre=3.0))
+    >>> c.certified, c.k, round(c.margin, 6)
+    (True, 2.0, 0.656854)
     """
 
     certified: bool
@@ -656,6 +703,14 @@ def circle_criterion(loop: Loop, omega=None) -> CircleCriterion:
     core is ``beta*HIGS``, sector ``[0, beta*k_h]``, and the low-pass branch is linear). The
     criterion is sufficient, not necessary: a loop with an integrator behind the element (as the
     paper's PID loop) has a linear part that is not stable and is never certified.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> s = ct.tf("s")
+    >>> circle_criterion(Loop(1 / (s + 1), HIGS(1, 1))).certified   # Re(1 + 1/(1 + j w)) > 0
+    True
     """
     ct = _control()
     if loop.kind == "linear":
@@ -735,6 +790,14 @@ def pid_loop(alpha: Any, omega_f: float | None = None, omega_c: float = 200 * ma
 
     ``omega_f=None`` is the ideal PD ``1 + s/omega_d`` of eq. ``Cpid`` (improper, taken exactly);
     a number gives the proper PD ``(1 + s/omega_d)/(1 + s/omega_f)``.
+
+    Examples
+    --------
+    >>> loop = pid_loop(1.0)
+    >>> loop.element
+    GeneralizedHIGS(alpha=1.0, omega_h=None, k_h=1.0, omega_r=1.0)
+    >>> round(loop.step(t_end=0.01).overshoot(), 1)
+    47.6
     """
     from .architectures import GeneralizedHIGS
 

@@ -62,7 +62,13 @@ DISTINCT = 1e-6
 
 
 class OrbitError(ValueError):
-    """The orbit solver did not converge; the message gives the residuals and what was tried."""
+    """The orbit solver did not converge; the message gives the residuals and what was tried.
+
+    Examples
+    --------
+    >>> issubclass(OrbitError, ValueError)
+    True
+    """
 
 
 def _bernoulli_kinks(x: np.ndarray, d1: np.ndarray, d2: np.ndarray, T: float) -> np.ndarray:
@@ -92,6 +98,16 @@ class PeriodicElement:
     ``__call__(V)`` maps the input's harmonics ``V[k]``, ``k = 0..samples/2`` (two-sided:
     ``v(t) = sum_k V_k exp(j k omega t)``, ``V_{-k} = conj(V_k)``) to the output's;
     :meth:`jacobian` is the linearization at the last call (module docstring).
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> pe = PeriodicElement(HIGS(), "fractional", 1.0, 256, "paper")
+    >>> V = np.zeros(129, dtype=complex)
+    >>> V[1] = -0.5j                      # v = sin(t) = (exp(jt) - exp(-jt))/(2j)
+    >>> W = pe(V)
+    >>> bool(abs(W[1] / V[1] - HIGS().describing_function(1.0)) < 1e-8)   # the describing function
+    True
     """
 
     def __init__(self, element, kind: str, omega: float, samples: int, variant: str):
@@ -421,6 +437,17 @@ class PeriodicOrbit:
     them in the convention of docs/conventions.md. ``t`` samples one period, ``signals`` the
     band-limited signals of the harmonics there; ``mode`` and ``core_output`` are the simulated
     mode and output of the element's core (the fractional-order HIGS inside an architecture).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> orbit = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).periodic_orbit(0.5)
+    >>> S = orbit.hosidf("e", [1, 3])
+    >>> S.shape, bool(orbit.rms("e") > 0)
+    ((2,), True)
     """
 
     loop: Any = field(repr=False)
@@ -766,6 +793,16 @@ class ClosedLoopHOSIDF:
     * :attr:`rms_excess_df`: ``sqrt(sum_n |S_n|^2)/|S_DF| - 1``, how much the exact RMS error
       exceeds the describing-function prediction;
     * :attr:`df_error`: ``|S_1 - S_DF|/|S_1|``; :attr:`prediction_error`: ``|S_n - S_n^pred|/|S_1|``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> r = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).closed_loop_hosidf([0.5, 1.0], n_max=5, progress=False)
+    >>> r.n.tolist(), r.S.shape, bool(np.all(r.sigma_2 >= 0))
+    ([1, 3, 5], (3, 2), True)
     """
 
     loop: Any = field(repr=False)
@@ -980,6 +1017,17 @@ class OrbitCheck:
     remains; elements with memory start from rest (their history cannot be given) and approach
     the orbit algebraically: ``approach`` is the ratio of successive period-to-period changes of
     the first harmonic over the last periods (NaN when started on the orbit).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> orbit = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).periodic_orbit(0.5)
+    >>> check = verify_orbit(orbit, n_max=3, steps_per_period=(2000, 4000))
+    >>> check.n.tolist(), check.started_on_orbit
+    ([1, 3], True)
     """
 
     n: np.ndarray

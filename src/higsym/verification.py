@@ -54,12 +54,25 @@ TOLERANCES = {"float64 vs quadrature": 1e-13, "float64 recurrence vs quadrature"
 
 
 class VerificationFailed(ArithmeticError):
-    """A check of the gate exceeded its tolerance."""
+    """A check of the gate exceeded its tolerance.
+
+    Examples
+    --------
+    >>> issubclass(VerificationFailed, ArithmeticError)
+    True
+    """
 
 
 @dataclass
 class Report:
-    """Worst error (relative to ``|N_1|``) per check, with the grid and the software versions."""
+    """Worst error (relative to ``|N_1|``) per check, with the grid and the software versions.
+
+    Examples
+    --------
+    >>> r = Report()
+    >>> r.passed
+    True
+    """
 
     checks: dict = field(default_factory=dict)  # name -> {"worst", "tolerance", "n_max", "skipped"}
     points: list = field(default_factory=list)
@@ -89,6 +102,13 @@ class Report:
 
 
 def versions() -> dict:
+    """The versions of Python and of the libraries the gate ran with (``None`` for SymPy when absent).
+
+    Examples
+    --------
+    >>> sorted(versions())
+    ['mpmath', 'numpy', 'python', 'scipy', 'sympy']
+    """
     import scipy
 
     out = {"python": platform.python_version(), "numpy": np.__version__, "mpmath": mpmath.__version__,
@@ -126,6 +146,12 @@ def verify(modules: tuple[ModuleType, ModuleType] | None = None, simulator: bool
 
     Raises :class:`VerificationFailed` at the first check over its tolerance when
     ``fail_fast``; otherwise returns the report with every check (``report.passed``).
+
+    Examples
+    --------
+    >>> report = verify(simulator=False)   # closed form, emitted code and mpmath against quadrature
+    >>> report.passed, "float64 vs quadrature" in report.checks
+    (True, True)
     """
     modules = modules or generated_kernels()
     report = Report(versions=versions())

@@ -138,6 +138,12 @@ class Interval:
     ``I^alpha e`` at a sample, the ``tau**alpha`` of a step at ``t0``, the ``t**(alpha - 1)`` of
     an impulse. ``J0, J1, r0, r1`` are given without the terms; the attributes hold the totals.
     A term singular at ``tau = 0`` is read at ``floor = 1e-9*h`` there.
+
+    Examples
+    --------
+    >>> iv = Interval(h=1.0, e0=1.0, e1=1.0, d0=0.0, d1=0.0, J0=0.0, J1=2.0, r0=2.0, r1=2.0)
+    >>> iv.h
+    1.0
     """
 
     __slots__ = ("h", "e0", "e1", "d0", "d1", "J0", "J1", "r0", "r1", "graze", "terms", "sJ0", "sJ1", "sr0",
@@ -267,6 +273,15 @@ def advance(mode: int, u: float, iv: Interval, k_h: float, paper: bool,
     Returns ``(mode, u, fallback)`` at the interval's end; mode changes are appended to
     ``events`` as ``(time, new mode)``. ``fallback`` is ``True`` when the interval needed more
     than :data:`MAX_SUB_EVENTS` events and its end was taken by the catch-up rule.
+
+    Examples
+    --------
+    >>> iv = Interval(1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 2.0, 2.0, 2.0)   # e = 1, the integrator drive 2*tau
+    >>> events = []
+    >>> advance(INTEGRATOR, 0.0, iv, 1.0, True, 1e-12, 1e-11, 1e-12, 0.0, events)   # k_h = 1
+    (2, 1.0, False)
+    >>> events                             # u reached k_h*e at tau = 0.5: the gain mode F_2
+    [(0.5, 2)]
     """
     e1 = iv.e1
     s1 = _sign(e1, tol_e)

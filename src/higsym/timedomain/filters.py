@@ -24,6 +24,12 @@ def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray
     ``y_j = sum_k x_{j-k}*(A_k - B_k) + x_{j-k-1}*B_k``
     (``k < j``), applied at once by FFT convolution. ``order = 0`` is the identity, ``order = 1``
     the first-order low-pass filter ``1/(1 + s/omega_r)``.
+
+    Examples
+    --------
+    >>> y = fractional_low_pass(np.ones(2001), 1e-2, 1.0, 1.0)   # 1/(1 + s) on a unit step
+    >>> bool(abs(y[-1] - (1 - np.exp(-20.0))) < 1e-12)
+    True
     """
     q = check_fraction("order", order)
     x = check_causal(x, h)

@@ -206,7 +206,16 @@ MEMORIES = {"full": FullMemory, "compressed": CompressedMemory}
 
 
 def make_memory(kind: str, nu: float, decay: float, h: float, steps: int, scale: float = 1.0, **options):
-    """A :class:`FullMemory` (``kind="full"``) or :class:`CompressedMemory` (``"compressed"``)."""
+    """A :class:`FullMemory` (``kind="full"``) or :class:`CompressedMemory` (``"compressed"``).
+
+    Examples
+    --------
+    >>> m = make_memory("full", 0.5, 0.0, 1e-3, 1001)   # I^{1/2} streamed on h = 1e-3
+    >>> for _ in range(1000):
+    ...     value, rate = m.push(1.0)
+    >>> bool(abs(value - 2 * np.sqrt(0.999 / np.pi)) < 1e-6)   # a unit step: 2 sqrt(t/pi)
+    True
+    """
     return MEMORIES[check_choice("memory", kind, MEMORIES)](nu, decay, h, steps, scale, **options)
 
 

@@ -26,7 +26,13 @@ from .._params import check_causal, check_fraction, check_samples
 
 
 def reciprocal_gamma(nu: float) -> float:
-    """``1/Gamma(nu) = nu/Gamma(nu + 1)`` for ``nu > 0``: finite where ``Gamma(nu)`` overflows (nu below ~1e-308)."""
+    """``1/Gamma(nu) = nu/Gamma(nu + 1)`` for ``nu > 0``: finite where ``Gamma(nu)`` overflows (nu below ~1e-308).
+
+    Examples
+    --------
+    >>> bool(abs(reciprocal_gamma(0.5) - 1 / np.sqrt(np.pi)) < 1e-16), reciprocal_gamma(1e-310)
+    (True, 1e-310)
+    """
     return float(nu) / float(gamma_fn(float(nu) + 1.0))
 
 
@@ -35,6 +41,14 @@ class PeriodicSignal:
 
     The period is ``N*h``. Values, derivatives and fractional derivatives/integrals are
     those of the trigonometric interpolant, at any time.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    >>> p = PeriodicSignal(t, np.sin(t))
+    >>> d = p.evaluate(np.array([0.0, 1.0]), q=0.5)   # D^{1/2} sin t = sin(t + pi/4)
+    >>> bool(np.allclose(d, np.sin(np.array([0.0, 1.0]) + np.pi / 4), atol=1e-13))
+    True
     """
 
     def __init__(self, t, x, rel_cutoff: float = 1e-14):
@@ -107,7 +121,15 @@ class PeriodicSignal:
 
 
 def spectral_derivative(x, h: float, order: float) -> np.ndarray:
-    """``D^order`` of one uniformly sampled period (exact for band-limited signals)."""
+    """``D^order`` of one uniformly sampled period (exact for band-limited signals).
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    >>> d = spectral_derivative(np.sin(t), t[1] - t[0], 0.5)
+    >>> bool(np.max(np.abs(d - np.sin(t + np.pi / 4))) < 1e-13)
+    True
+    """
     q = check_fraction("order", order)
     x = np.asarray(x, dtype=float)
     t = np.arange(x.size) * h
@@ -125,6 +147,15 @@ def causal_integral_and_rate(x, h: float, alpha: float) -> tuple[np.ndarray, np.
     it is returned as ``+-inf`` there. ``alpha = 1``: the trapezoidal integral and ``x``;
     ``alpha = 0``: ``x`` and the one-sided slopes are the business of the caller (the rate
     is not continuous), so ``alpha`` must be positive here.
+
+    Examples
+    --------
+    >>> x = np.ones(1001)                    # a unit step at t = 0, h = 1e-3
+    >>> I, D = causal_integral_and_rate(x, 1e-3, 0.5)
+    >>> bool(abs(I[-1] - 2 / np.sqrt(np.pi)) < 1e-14)   # I^{1/2} 1 = 2 sqrt(t/pi), exact
+    True
+    >>> bool(abs(D[-1] - 1 / np.sqrt(np.pi)) < 1e-14)       # D^{1/2} 1 = 1/sqrt(pi t)
+    True
     """
     a = check_fraction("alpha", alpha)
     x = check_causal(x, h)
@@ -146,7 +177,13 @@ def causal_integral_and_rate(x, h: float, alpha: float) -> tuple[np.ndarray, np.
 
 
 def grunwald_weights(order: float, count: int) -> np.ndarray:
-    """``w_k = (-1)**k * binom(order, k)`` by the recursion ``w_k = w_{k-1}*(1 - (order + 1)/k)``."""
+    """``w_k = (-1)**k * binom(order, k)`` by the recursion ``w_k = w_{k-1}*(1 - (order + 1)/k)``.
+
+    Examples
+    --------
+    >>> grunwald_weights(0.5, 4).tolist()
+    [1.0, -0.5, -0.125, -0.0625]
+    """
     q = check_fraction("order", order)
     k = np.arange(1, count)
     w = np.empty(count)
@@ -160,6 +197,12 @@ def grunwald_letnikov(x, h: float, order: float) -> np.ndarray:
 
     ``D^q x(t_j) ~ h**-q * sum_k w_k x(t_{j-k})``, first order in ``h``; the full memory is
     applied at once by FFT convolution (``O(N log N)``).
+
+    Examples
+    --------
+    >>> g = grunwald_letnikov(np.ones(1001), 1e-3, 0.5)   # D^{1/2} of a unit step: 1/sqrt(pi t)
+    >>> bool(abs(g[-1] - 1 / np.sqrt(np.pi)) < 1e-4)       # first order in h
+    True
     """
     q = check_fraction("order", order)
     x = check_causal(x, h)
@@ -179,6 +222,12 @@ def product_weights(order: float, decay: float, h: float, count: int, nodes: int
     ``nu < 1``, the moments are the (incomplete) gamma functions in closed form; on the
     others, where ``g`` is smooth, a Gauss-Legendre rule, which avoids the cancellation of
     differencing incomplete gamma values.
+
+    Examples
+    --------
+    >>> A, B = product_weights(0.5, 0.0, 1e-2, 3)
+    >>> bool(abs(A.sum() - 2 * np.sqrt(0.03 / np.pi)) < 1e-15)   # int_0^{3h} t^{-1/2}/Gamma(1/2) dt
+    True
     """
     nu, lam = float(order), float(decay)
     x, wq = np.polynomial.legendre.leggauss(nodes)
@@ -203,6 +252,13 @@ def hat_weights(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Convolution weights ``c_m = A_m - B_m + B_{m-1}`` of the product rule.
 
     With them ``y_j = sum_m c_m x_{j-m} - x_0*(A_j - B_j)``.
+
+    Examples
+    --------
+    >>> A, B = product_weights(0.5, 0.0, 1e-2, 3)
+    >>> c = hat_weights(A, B)
+    >>> bool(np.isclose(c.sum(), A.sum() - B[-1]))   # the weights telescope
+    True
     """
     c = A - B
     c[1:] += B[:-1]

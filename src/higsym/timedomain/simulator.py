@@ -63,6 +63,14 @@ class Simulation:
     ``events`` lists ``(time, new mode)``, the first entry at ``t[0]``. ``fallbacks`` counts
     the intervals whose end was taken by the catch-up rule (more than
     :data:`~higsym.timedomain.events.MAX_SUB_EVENTS` events in one interval).
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> t = np.linspace(0, 2 * np.pi, 512, endpoint=False)
+    >>> sim = simulate(HIGS(), t, np.sin(t))
+    >>> sim.method, sim.variant, sim.events[0][0]
+    ('periodic', 'paper', 0.0)
     """
 
     t: np.ndarray
@@ -261,7 +269,15 @@ def simulate(model, t, e, method: str = "periodic", variant: str = "paper", u0: 
 
 @dataclass
 class SimulatedHarmonics:
-    """``N_n`` for ``n = 1..n_max`` (index ``n - 1``) from the simulator, and its checks."""
+    """``N_n`` for ``n = 1..n_max`` (index ``n - 1``) from the simulator, and its checks.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> r = simulated_harmonics(HIGS(), 1.0, 3, samples=2**12)
+    >>> r.n.tolist(), bool(r.steady_state_change < 1e-12), bool(abs(r.N[1]) < 1e-12)   # even n vanish
+    ([1, 2, 3], True, True)
+    """
 
     n: np.ndarray
     N: np.ndarray
