@@ -94,6 +94,14 @@ def _cmd_verify(ns: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``higsym`` command and its subcommands.
+
+    Examples
+    --------
+    >>> ns = build_parser().parse_args(["gamma", "--alpha", "0.5", "--omega-h", "1", "--k-h", "1", "--omega", "0.1"])
+    >>> ns.command, ns.alpha
+    ('gamma', '0.5')
+    """
     p = _Parser(prog="higsym", description="Frequency-domain analysis of (fractional-order) HIGS.")
     p.add_argument("--version", action="version", version=f"higsym {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -155,6 +163,19 @@ def _cmd_reproduce(ns) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``higsym`` command with the arguments ``argv`` (default ``sys.argv[1:]``).
+
+    Returns the exit status: 0, or 2 after one line on stderr for bad input or an OS error
+    (no traceback, nothing written).
+
+    Examples
+    --------
+    >>> main(["gamma", "--alpha", "1", "--omega-h", "1", "--k-h", "1", "--omega", "1", "--dps", "30"])
+    1.57079632679489661923132169164
+    0
+    >>> main(["gamma", "--alpha", "2", "--omega-h", "1", "--k-h", "1", "--omega", "1"])   # alpha in [0, 1]
+    2
+    """
     try:
         ns = build_parser().parse_args(argv)
         return ns.func(ns)
@@ -166,6 +187,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (_UsageError, ValueError, TypeError) as exc:
         print(f"higsym: error: {exc}", file=sys.stderr)
         return 2
+
+
+__all__ = ["main", "build_parser"]
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -56,7 +56,21 @@ def _write_table(outdir: Path, stem: str, columns, rows, caption: str) -> list[s
 
 def execute_notebooks(outdir: Path, source: Path = NOTEBOOKS, timeout: int = 600,
                       progress: Callable[[str], None] | None = None) -> list[str]:
-    """Execute every ``notebooks/*.py`` (jupytext percent format) and write ``outdir/<name>.ipynb``."""
+    """Execute every ``notebooks/*.py`` (jupytext percent format) and write ``outdir/<name>.ipynb``.
+
+    Only numbered scripts (``01_*.py`` and so on) are notebooks; ``progress`` gets a line per
+    notebook. Returns the names written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     source, out = Path(tmp) / "src", Path(tmp) / "out"
+    ...     source.mkdir(); out.mkdir()
+    ...     _ = (source / "01_tiny.py").write_text("# %%\\nprint(6 * 7)\\n")
+    ...     execute_notebooks(out, source=source)
+    ['01_tiny.ipynb']
+    """
     import jupytext
     import nbformat
     from nbclient import NotebookClient
@@ -97,6 +111,36 @@ def _prepare(outdir: Path) -> None:
 
 def main(out: str = "out", notebooks: bool = True, verification: bool = True,
          pd_poles: tuple = (None, 10.0, 100.0), closed_loop_frequencies: int = 40) -> int:
+    """Regenerate the paper's results into the folder ``out`` (the steps of the module docstring).
+
+    Parameters
+    ----------
+    out : str or Path
+        A new or empty folder, or one an earlier run wrote (its old output is cleared first).
+    notebooks : bool
+        Execute the notebooks into ``out`` (needs ``higsym[notebooks]``).
+    verification : bool
+        Run the verification gate of the emitted code and write its report.
+    pd_poles : tuple
+        The PD variants of the PID table: ``None`` (ideal) or factors of ``omega_t`` for the pole.
+    closed_loop_frequencies : int
+        Frequencies per alpha of the closed-loop sensitivity figure and table.
+
+    Returns
+    -------
+    int
+        0; bad input raises ``ValueError`` before anything is written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     (pathlib.Path(tmp) / "notes.txt").write_text("mine")
+    ...     main(out=tmp)
+    Traceback (most recent call last):
+    ...
+    ValueError: --out folder ... is not empty and was not written by higsym reproduce ...
+    """
     outdir = Path(out)
     _prepare(outdir)
     written: dict[str, list[str]] = {}

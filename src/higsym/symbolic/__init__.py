@@ -8,3 +8,5 @@
 * :mod:`~higsym.symbolic.latex`: a reader for the paper's printed LaTeX;
 * :mod:`~higsym.symbolic.codegen` and :mod:`~higsym.symbolic.emit`: the emitted code.
 """
+
+__all__: list[str] = []  # the derivations live in the submodules listed above

@@ -24,12 +24,25 @@ from .symbols import K, Q, e_hat, omega, omega_cf, omega_h
 
 
 def cutoff_condition() -> sp.Eq:
-    """``gamma(omega_cf) = pi/2``, i.e. ``tan(gamma/2) = Q/K = 1`` (eq. ``eq:gamma``)."""
+    """``gamma(omega_cf) = pi/2``, i.e. ``tan(gamma/2) = Q/K = 1`` (eq. ``eq:gamma``).
+
+    Examples
+    --------
+    >>> cutoff_condition().lhs
+    e_hat*k_h - e_hat*omega_h*cos(pi*alpha/2)/omega_cf**alpha
+    """
     return sp.Eq(Q.subs(omega, omega_cf), K.subs(omega, omega_cf))
 
 
 def cutoff_omega_h() -> sp.Expr:
-    """``omega_h(alpha, k_h, omega_cf)`` solving :func:`cutoff_condition`."""
+    """``omega_h(alpha, k_h, omega_cf)`` solving :func:`cutoff_condition`.
+
+    Examples
+    --------
+    >>> from higsym.symbolic.symbols import alpha, k_h, omega_cf
+    >>> round(float(cutoff_omega_h().subs({alpha: 0.4, k_h: 1, omega_cf: 1})), 3)   # the paper's 0.716
+    0.716
+    """
     (root,) = sp.solve(cutoff_condition(), omega_h)
     return sp.simplify(root.subs(e_hat, 1))
 

@@ -43,6 +43,13 @@ class pick(sp.Function):
 
     It carries the branch choice into the generated code without writing it as
     ``((1 + f)*x + (1 - f)*y)/2``, which SymPy would expand into a difference of nearly equal terms.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, y, f = sp.symbols("x y f")
+    >>> pick(1, x, y), pick(-2, x, y), pick(f, x, y)
+    (x, y, pick(f, x, y))
     """
 
     nargs = 3
@@ -145,6 +152,11 @@ def check_equal_to_derivation(samples: int = 3, digits: int = 40) -> float:
     Evaluated at ``digits`` digits at ``samples`` random angles per branch, for ``n`` in
     {3, 5, 101} and ``n = 1``; the derivation side substitutes ``sigma``/``kappa`` by their
     definitions. Returns the worst absolute difference.
+
+    Examples
+    --------
+    >>> check_equal_to_derivation(samples=1, digits=30) < 1e-25
+    True
     """
     import random
 
@@ -203,6 +215,11 @@ def render_modules(forms: dict | None = None) -> dict[str, str]:
 
     ``forms`` replaces :func:`evaluation_forms` (the tests use it to show that the
     verification gate refuses a corrupted expression).
+
+    Examples
+    --------
+    >>> sorted(render_modules())
+    ['kernel_mpmath.py', 'kernel_numpy.py', 'kernel_scalar.py']
     """
     forms = forms if forms is not None else evaluation_forms()
     return {

@@ -65,7 +65,13 @@ def _equation(*lines: str) -> str:
 
 
 def render_latex() -> dict[str, str]:
-    """``{file name: LaTeX}``: the derived equations, named after the paper's labels."""
+    """``{file name: LaTeX}``: the derived equations, named after the paper's labels.
+
+    Examples
+    --------
+    >>> "HDF.tex" in render_latex()
+    True
+    """
     a_n, b_n = sh.coefficients_direct()
     a_1, b_1 = sh.coefficients_direct(1)
     eqs = {
@@ -88,7 +94,13 @@ def render_latex() -> dict[str, str]:
 
 
 def render_all(forms: dict | None = None) -> dict[Path, str]:
-    """Every emitted file, by its path relative to the source root (``verification.json`` aside)."""
+    """Every emitted file, by its path relative to the source root (``verification.json`` aside).
+
+    Examples
+    --------
+    >>> Path("derivations/latex/HDF.tex") in render_all()
+    True
+    """
     files = {GENERATED / "__init__.py": INIT}
     files.update({GENERATED / name: text for name, text in codegen.render_modules(forms).items()})
     files.update({LATEX / name: text for name, text in render_latex().items()})
@@ -100,7 +112,14 @@ def sha256(text: str) -> str:
 
 
 def load_modules(files: dict[Path, str]) -> tuple[ModuleType, ModuleType, ModuleType]:
-    """Import the rendered kernel modules from a temporary folder (not from the package)."""
+    """Import the rendered kernel modules from a temporary folder (not from the package).
+
+    Examples
+    --------
+    >>> numpy_kernel, mpmath_kernel, scalar_kernel = load_modules(render_all())
+    >>> numpy_kernel.__name__.startswith("higsym_emitted")
+    True
+    """
     mods = []
     with tempfile.TemporaryDirectory() as tmp:
         for name in KERNELS:
@@ -114,7 +133,13 @@ def load_modules(files: dict[Path, str]) -> tuple[ModuleType, ModuleType, Module
 
 
 def diff(root: Path, files: dict[Path, str]) -> str:
-    """Unified diff of the checked-in files against ``files`` ('' when identical)."""
+    """Unified diff of the checked-in files against ``files`` ('' when identical).
+
+    Examples
+    --------
+    >>> diff(default_root(), render_all())   # the checked-in copy matches the derivation
+    ''
+    """
     out = []
     for rel, text in sorted(files.items()):
         old_path = root / rel
@@ -140,6 +165,15 @@ def emit(root: Path | None = None, files: dict[Path, str] | None = None, simulat
     (the tests pass corrupted ones) go straight to the numerical gate.
 
     Raises :class:`higsym.verification.VerificationFailed` (writing nothing) when a check fails.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     record = emit(Path(tmp), simulator=False, log=lambda message: None)
+    ...     written = sorted(p.name for p in (Path(tmp) / GENERATED).iterdir())
+    >>> record["passed"], "kernel_numpy.py" in written, "verification.json" in written
+    (True, True, True)
     """
     from ..verification import VerificationFailed, verify
 
@@ -162,6 +196,13 @@ def emit(root: Path | None = None, files: dict[Path, str] | None = None, simulat
 
 
 def main(argv=None) -> int:
+    """``python derivations/generate.py [--check] [--root ROOT]``: emit, or with ``--check`` compare (exit 1 on a diff).
+
+    Examples
+    --------
+    >>> main(["--check"])   # 0: the checked-in code is what the derivation emits
+    0
+    """
     p = argparse.ArgumentParser(prog="generate.py", description="Emit src/higsym/_generated and derivations/latex.")
     p.add_argument("--check", action="store_true", help="exit 1 with a diff if a checked-in file differs")
     p.add_argument("--root", default=None, help="source checkout to write into (default: this one)")

@@ -37,6 +37,18 @@ FORMATS = ("text", "json", "markdown")
 
 @dataclass
 class Erratum:
+    """A misprint: the printed and the corrected LaTeX of ``label``, a numerical witness and its cause.
+
+    ``witness`` holds one parameter point with the printed value, the model's (closed form) and
+    the simulator's.
+
+    Examples
+    --------
+    >>> e = next(e for e in find_errata() if e.label == "a1b1")
+    >>> e.printed.endswith("gamma -1)]"), e.witness["printed"], e.witness["model"]   # cos(2 gamma - 1)
+    (True, '0.0148477551368711', '-0.0181755237452331')
+    """
+
     label: str
     printed: str
     corrected: str
@@ -46,6 +58,15 @@ class Erratum:
 
 @dataclass
 class Claim:
+    """A claim in the paper's text, what it prints, what higsym computes, and whether it holds.
+
+    Examples
+    --------
+    >>> c = check_claims()[1]
+    >>> c.claim, c.printed, c.holds
+    ('HIGS phase lag at high frequency', '-38.15 deg', True)
+    """
+
     claim: str
     printed: str
     computed: str
@@ -132,6 +153,14 @@ _fmt = partial(format_number, dps=15)
 
 
 def find_errata() -> list[Erratum]:
+    """Every misprint: each printed equation compared with the derivation, symbolically where SymPy
+    decides it and at seeded random points of the integrator-gain regime otherwise.
+
+    Examples
+    --------
+    >>> [e.label for e in find_errata()]
+    ['a1b1', 'eq:anbn', 'HDF', 'eq:gamma']
+    """
     out: list[Erratum] = []
     design = dict(alpha="0.68", omega_h=1, omega=100, k_h=1)
     a, wh, kh, w = "0.68", 1, 1, 100
@@ -211,7 +240,13 @@ def find_errata() -> list[Erratum]:
 
 
 def agreements() -> dict[str, bool]:
-    """The printed equations that match the derivation (the ones that are not errata)."""
+    """The printed equations that match the derivation (the ones that are not errata).
+
+    Examples
+    --------
+    >>> all(agreements().values())
+    True
+    """
     u_pieces = sm.steady_state_output().args
     res = {
         "eq:gamma calc": agrees(paper.equation("eq:gamma calc", "lhs").expr
@@ -231,6 +266,14 @@ def agreements() -> dict[str, bool]:
 
 
 def check_claims() -> list[Claim]:
+    """The claims of the text checked: ``alpha = 1`` in eq. ``a1b1`` gives eq. ``HDF``, the HIGS's
+    -38.15 degree phase and 52 degree advantage, the fractional-order HIGS's phase range.
+
+    Examples
+    --------
+    >>> [c.holds for c in check_claims()]   # the first fails through the a1b1 misprint
+    [False, True, True, True]
+    """
     claims = []
     # alpha = 1 in a1b1 gives HDF (Section III.B)
     a1 = paper.equation("a1b1", "a_1").expr.subs(alpha, 1)
@@ -260,12 +303,18 @@ def check_claims() -> list[Claim]:
         lo, hi = min(lo, ph.min()), max(hi, ph.max())
     claims.append(Claim("fractional-order HIGS: phase between -38 deg and 0 deg", "[-38, 0] deg",
                         f"[{lo:.3f}, {hi:.3f}] deg over alpha in [0, 1], omega in [1e-4, 1e8] (omega_h = k_h = 1)",
-                        lo >= exact - 1e-9 and hi <= 1e-12))
+                        bool(lo >= exact - 1e-9 and hi <= 1e-12)))
     return claims
 
 
 def report(fmt: str = "text", label: str | None = None) -> str:
-    """The errata report in ``text``, ``json`` or ``markdown``; optionally one label only."""
+    """The errata report in ``text``, ``json`` or ``markdown``; optionally one label only.
+
+    Examples
+    --------
+    >>> report("text", label="eq:gamma").splitlines()[1].startswith("[eq:gamma] regime:")
+    True
+    """
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {fmt!r}")
     if label is not None:

@@ -115,7 +115,14 @@ def coefficients_reduced(harmonic: int | None = None) -> tuple[sp.Expr, sp.Expr]
 
 
 def evaluate_basis(expr: sp.Expr) -> sp.Expr:
-    """Replace ``sigma``/``kappa`` by their values, for comparison with the direct form."""
+    """Replace ``sigma``/``kappa`` by their values, for comparison with the direct form.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> evaluate_basis(sp.Integer(1))
+    1
+    """
     return expr.replace(
         sigma, lambda k: gamma if k == 0 else sp.sin(k * gamma) / k
     ).replace(kappa, lambda k: sp.Integer(0) if k == 0 else (1 - sp.cos(k * gamma)) / k)
@@ -135,7 +142,20 @@ def describing_function_alpha1() -> sp.Expr:
 
 
 def hdf_corrected() -> sp.Expr:
-    """Eq. ``HDF`` with its gain term corrected (the ``j`` before ``(e^{-2j gamma} - 1)``)."""
+    """Eq. ``HDF`` with its gain term corrected (the ``j`` before ``(e^{-2j gamma} - 1)``).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from higsym.harmonics import describing_function
+    >>> from higsym.symbolic.symbols import omega, omega_h, k_h
+    >>> from higsym.switching import switching_angle
+    >>> from higsym.symbolic.symbols import gamma
+    >>> point = {omega: 2, omega_h: 1, k_h: 1, gamma: switching_angle(1, 1, 1, 2.0)}
+    >>> value = complex(hdf_corrected().subs(point).evalf(20))
+    >>> bool(abs(value - describing_function(1, 1, 1, 2.0)) < 1e-14)
+    True
+    """
     j = sp.I
     w = sp.Symbol("omega", positive=True)
     return (omega_h / (j * w)) * (gamma / sp.pi + j * (sp.exp(-2 * j * gamma) - 1) / (2 * sp.pi)
@@ -144,7 +164,13 @@ def hdf_corrected() -> sp.Expr:
 
 
 def harmonics_vanish_for_even_n() -> sp.Expr:
-    """``a_n`` and ``b_n`` for even ``n = 2*m`` from the direct integral: both simplify to 0."""
+    """``a_n`` and ``b_n`` for even ``n = 2*m`` from the direct integral: both simplify to 0.
+
+    Examples
+    --------
+    >>> harmonics_vanish_for_even_n().T
+    Matrix([[0, 0]])
+    """
     pieces = steady_state_output().args
     bounds = [0, gamma, sp.pi, sp.pi + gamma, 2 * sp.pi]
     n_even = 2 * sp.Symbol("j", integer=True, positive=True)

@@ -77,7 +77,13 @@ def _rewrite(text: str) -> str:
 
 
 def read(latex: str) -> sp.Expr:
-    """SymPy expression of one side of a printed equation (no ``=``)."""
+    r"""SymPy expression of one side of a printed equation (no ``=``).
+
+    Examples
+    --------
+    >>> read(r"\frac{\omega_h}{k_h\omega^{\alpha}}")
+    omega_h/(k_h*omega**alpha)
+    """
     text = latex
     for noise in _NOISE:
         text = text.replace(noise, " ")

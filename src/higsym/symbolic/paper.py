@@ -19,7 +19,14 @@ from .latex import read
 
 @dataclass(frozen=True)
 class PrintedEquation:
-    """One printed equation (or one side/branch of it) with its label."""
+    """One printed equation (or one side/branch of it) with its label.
+
+    Examples
+    --------
+    >>> eq = equation("Df", "D(omega, e_hat)")
+    >>> eq.label, eq.part
+    ('Df', 'D(omega, e_hat)')
+    """
 
     label: str
     part: str
@@ -60,7 +67,13 @@ LABELS = tuple(dict.fromkeys(eq.label for eq in _EQUATIONS))
 
 
 def equations(label: str | None = None) -> list[PrintedEquation]:
-    """The transcriptions, all or those of one label (``ValueError`` for an unknown label)."""
+    """The transcriptions, all or those of one label (``ValueError`` for an unknown label).
+
+    Examples
+    --------
+    >>> [eq.part for eq in equations("a1b1")]
+    ['a_1', 'b_1']
+    """
     if label is None:
         return list(_EQUATIONS)
     if label not in LABELS:
@@ -69,6 +82,13 @@ def equations(label: str | None = None) -> list[PrintedEquation]:
 
 
 def equation(label: str, part: str) -> PrintedEquation:
+    """The printed equation ``label`` (one of :data:`LABELS`), its ``part`` (a side or branch).
+
+    Examples
+    --------
+    >>> equation("eq:gamma", "gamma").expr
+    2*atan((k_h*omega**alpha/omega_h - cos(pi*alpha/2))/sin(pi*alpha/2))
+    """
     for eq in equations(label):
         if eq.part == part:
             return eq

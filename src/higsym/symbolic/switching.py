@@ -19,12 +19,25 @@ from .symbols import De_, K, Q, T, alpha, e_, e_hat, edot_, gamma, k_h, omega, o
 
 
 def switching_equation() -> sp.Eq:
-    """Eq. ``eq:gamma calc``: ``u_I(gamma) = k_h*e_hat*sin(gamma)``."""
+    """Eq. ``eq:gamma calc``: ``u_I(gamma) = k_h*e_hat*sin(gamma)``.
+
+    Examples
+    --------
+    >>> switching_equation().rhs
+    e_hat*k_h*sin(gamma)
+    """
     return sp.Eq(integrator_output().subs(tau, gamma), gain_output().subs(tau, gamma))
 
 
 def solve_half_angle() -> list[sp.Expr]:
-    """Roots ``T = tan(gamma/2)`` of :func:`switching_equation`, via the half-angle substitution."""
+    """Roots ``T = tan(gamma/2)`` of :func:`switching_equation`, via the half-angle substitution.
+
+    Examples
+    --------
+    >>> roots = solve_half_angle()
+    >>> roots[0], len(roots)   # T = 0 (the trivial root at the crossing) and tan(gamma/2) = Q/K
+    (0, 2)
+    """
     eq = switching_equation()
     expr = sp.expand(sp.expand_trig(eq.lhs - eq.rhs))
     half = {sp.sin(gamma): 2 * T / (1 + T**2), sp.cos(gamma): (1 - T**2) / (1 + T**2)}
@@ -33,14 +46,30 @@ def solve_half_angle() -> list[sp.Expr]:
 
 
 def gamma_closed_form() -> sp.Expr:
-    """``gamma = 2*atan(Q/K)``: the non-trivial root of :func:`solve_half_angle`."""
+    """``gamma = 2*atan(Q/K)``: the non-trivial root of :func:`solve_half_angle`.
+
+    Examples
+    --------
+    >>> from higsym.symbolic.symbols import alpha, omega, omega_h, k_h
+    >>> gamma_closed_form().subs({alpha: 1, omega: 2, omega_h: 1, k_h: 1})   # 2*atan(Q/K), Q = 1, K = 1/2
+    2*atan(2)
+    """
     roots = [r for r in solve_half_angle() if sp.simplify(r) != 0]
     (root,) = roots
     return 2 * sp.atan(root)
 
 
 def gamma_printed() -> sp.Expr:
-    """Eq. ``eq:gamma`` as printed."""
+    """Eq. ``eq:gamma`` as printed.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from higsym.symbolic.symbols import alpha, omega, omega_h, k_h
+    >>> point = {alpha: sp.Rational(1, 2), omega: 3, omega_h: 1, k_h: 1}
+    >>> sp.simplify(gamma_printed().subs(point) - gamma_closed_form().subs(point))   # where Q > 0 they agree
+    0
+    """
     return 2 * sp.atan((k_h * omega**alpha / omega_h - sp.cos(phi)) / sp.sin(phi))
 
 
@@ -49,6 +78,11 @@ def gain_regime_condition() -> sp.Boolean:
 
     With ``e = 0``, ``de/dt = omega*e_hat`` and ``D^{1-alpha}(e)`` from eq. ``Frsin``, the
     condition ``omega_h*D^{1-alpha}(e)*de/dt > k_h*(de/dt)**2`` reduces to ``Q < 0``.
+
+    Examples
+    --------
+    >>> gain_regime_condition()
+    -k_h + omega_h*cos(pi*alpha/2)/omega**alpha > 0
     """
     e_t = e_hat * sp.sin(omega * t)
     at_zero = {
@@ -68,6 +102,12 @@ def regime_boundary_frequency() -> sp.Expr:
 
     Below ``omega_b`` the model is in the gain regime (``u = k_h*e``); above it, in the
     integrator-gain regime of eq. ``eq.Fr HIGS TD``. Defined for ``0 < alpha``.
+
+    Examples
+    --------
+    >>> from higsym.symbolic.symbols import alpha, omega_h, k_h
+    >>> regime_boundary_frequency().subs({alpha: 0.5, omega_h: 1, k_h: 1})
+    0.500000000000000
     """
     (root,) = sp.solve(sp.Eq(Q, 0), omega)
     return sp.simplify(root)
