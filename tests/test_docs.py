@@ -53,3 +53,17 @@ def test_the_documentation_landing_page_runs():
     result = doctest.testfile(str(ROOT / "docs" / "index.md"), module_relative=False,
                               optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0
+
+
+README_BLOCKS = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+
+
+def test_the_readme_shows_python_examples():
+    assert len(README_BLOCKS) >= 5
+
+
+@pytest.mark.parametrize("index", range(len(README_BLOCKS)))
+def test_every_python_block_of_the_readme_runs_as_written(index, monkeypatch, tmp_path):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.chdir(tmp_path)  # a block that writes files writes them here
+    exec(compile(README_BLOCKS[index], f"README.md python block {index}", "exec"), {"__name__": "__main__"})

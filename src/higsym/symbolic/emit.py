@@ -170,7 +170,7 @@ def emit(root: Path | None = None, files: dict[Path, str] | None = None, simulat
     --------
     >>> import tempfile
     >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     record = emit(Path(tmp), simulator=False, log=lambda message: None)
+    ...     record = emit(Path(tmp), files=render_all(), simulator=False, log=lambda message: None)
     ...     written = sorted(p.name for p in (Path(tmp) / GENERATED).iterdir())
     >>> record["passed"], "kernel_numpy.py" in written, "verification.json" in written
     (True, True, True)
