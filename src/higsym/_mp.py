@@ -53,7 +53,7 @@ def broadcast(fn: Callable[..., Any], *args: Any) -> Any:
 def phasor(a: Any, b: Any, dps: int | None) -> Any:
     """``b + 1j*a`` (the HOSIDF convention ``N_n = (b_n + 1j*a_n)/e_hat``): complex, or ``mpc`` at ``dps``."""
     if dps is None:
-        return np.asarray(b) + 1j * np.asarray(a) if isinstance(a, np.ndarray) else b + 1j * a
+        return b + 1j * a
     with mpmath.workdps(dps):
         return broadcast(lambda x, y: mpmath.mpc(y, x), a, b)
 

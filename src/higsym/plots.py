@@ -215,12 +215,17 @@ def _paper_loop_circle():
     return circle_criterion(_example_loops()[1])
 
 
-def _paper_closed_loop_sensitivity(frequencies: int = 12, executor=None):
+def _paper_closed_loop_sensitivity(frequencies: int = 12, executor=None, done=None):
+    """The PID loop's closed-loop HOSIDFs (n <= 101) from 50 to 1e4 rad/s; ``done(alpha, result)`` after each."""
     from .loop import pid_loop
 
     w = np.logspace(np.log10(50.0), 4, frequencies)
-    return {a: pid_loop(a).closed_loop_hosidf(w, n_max=101, executor=executor, progress=False)
-            for a in CLOSED_LOOP_ALPHAS}
+    out = {}
+    for a in CLOSED_LOOP_ALPHAS:
+        out[a] = pid_loop(a).closed_loop_hosidf(w, n_max=101, executor=executor, progress=False)
+        if done is not None:
+            done(a, out[a])
+    return out
 
 
 def paper_data(stem: str, **options):
@@ -231,8 +236,8 @@ def paper_data(stem: str, **options):
     :class:`~higsym.timedomain.simulator.Simulation`, :class:`~higsym.closedloop.StepResponse`,
     :class:`~higsym.loop.LoopResponse`, :class:`~higsym.loop.CircleCriterion`,
     :class:`~higsym.architectures.ThirdHarmonicCurves`, :class:`~higsym.orbit.ClosedLoopHOSIDF`.
-    ``options`` go to the computation (e.g. ``frequencies`` and ``executor`` for
-    ``"fig_closed_loop_sensitivity"``).
+    ``options`` go to the computation (``frequencies``, ``executor`` and a callback
+    ``done(alpha, result)`` for ``"fig_closed_loop_sensitivity"``).
 
     Examples
     --------

@@ -217,15 +217,13 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
     def closed_loop():
         from concurrent.futures import ProcessPoolExecutor
 
-        from .loop import pid_loop
+        def alpha_done(a, r):
+            print(f"    alpha = {a:g}: {r.omega.size - len(r.failures)} of {r.omega.size} orbits, "
+                  f"largest |S_1 - S_DF|/|S_1| = {np.nanmax(r.df_error):.3g}", flush=True)
 
-        w_cl = np.logspace(np.log10(50.0), 4, closed_loop_frequencies)
-        loops = results["fig_closed_loop_sensitivity"] = {}
         with ProcessPoolExecutor(max_workers=2) as pool:
-            for a in plots.CLOSED_LOOP_ALPHAS:
-                loops[a] = r = pid_loop(a).closed_loop_hosidf(w_cl, n_max=101, executor=pool, progress=False)
-                print(f"    alpha = {a:g}: {w_cl.size - len(r.failures)} of {w_cl.size} orbits, "
-                      f"largest |S_1 - S_DF|/|S_1| = {np.nanmax(r.df_error):.3g}", flush=True)
+            loops = results["fig_closed_loop_sensitivity"] = plots.paper_data(
+                "fig_closed_loop_sensitivity", frequencies=closed_loop_frequencies, executor=pool, done=alpha_done)
         rows = []
         for a, r in loops.items():
             for j, x in enumerate(r.omega):
