@@ -17,6 +17,9 @@ notebooks and ``higsym reproduce`` save these figures.
 * :func:`fig_third`: ``fig:3rd``: ``|N_3|`` against the phase of ``N_1``, both architectures
 * :func:`fig_vary_alpha`: ``fig.VaryAlpha``: closed-loop step responses of the PID example
 * :func:`fig_harmonic_decay`: harmonic tables to high n: ``|N_n|`` against n
+* :func:`fig_loop_step`, :func:`fig_loop_circle`: your own loop (notebook 07)
+* :func:`fig_closed_loop_sensitivity`: the PID loop's closed-loop ``|S_n|`` from exact orbits
+* :func:`paper_data`: the results each figure shows in the paper's setting
 """
 
 from __future__ import annotations
