@@ -66,4 +66,9 @@ def test_the_readme_shows_python_examples():
 def test_every_python_block_of_the_readme_runs_as_written(index, monkeypatch, tmp_path):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.chdir(tmp_path)  # a block that writes files writes them here
-    exec(compile(README_BLOCKS[index], f"README.md python block {index}", "exec"), {"__name__": "__main__"})
+    try:
+        exec(compile(README_BLOCKS[index], f"README.md python block {index}", "exec"), {"__name__": "__main__"})
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close("all")  # the blocks' figures must not pile up for the tests after them
