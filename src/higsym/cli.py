@@ -9,6 +9,7 @@ from typing import Sequence
 
 from . import __version__
 from ._mp import format_number
+from ._params import check_choice
 from .switching import regime, switching_angle
 from .tables import MAX_N
 
@@ -56,8 +57,8 @@ def _cmd_harmonics(ns: argparse.Namespace) -> int:
 def _cmd_table(ns: argparse.Namespace) -> int:
     from .tables import FORMATS, format_from_suffix
 
-    if ns.format is not None and ns.format not in FORMATS:  # before any work: nothing is computed for a typo
-        raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {ns.format!r}")
+    if ns.format is not None:  # before any work: nothing is computed for a typo
+        check_choice("format", ns.format, FORMATS)
     if ns.output:
         implied = format_from_suffix(ns.output)
         if ns.format is not None and ns.format != implied:
@@ -77,8 +78,7 @@ def _cmd_table(ns: argparse.Namespace) -> int:
 def _cmd_errata(ns: argparse.Namespace) -> int:
     from .symbolic import errata, paper
 
-    if ns.format not in errata.FORMATS:
-        raise ValueError(f"format must be one of {', '.join(errata.FORMATS)}; got {ns.format!r}")
+    check_choice("format", ns.format, errata.FORMATS)
     if ns.label is not None:
         paper.equations(ns.label)
     sys.stdout.write(errata.report(ns.format, ns.label))

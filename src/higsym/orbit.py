@@ -472,8 +472,7 @@ class PeriodicOrbit:
 
     def hosidf(self, signal: str = "e", n: Any = 1) -> np.ndarray:
         """``(b_n + 1j*a_n)/amplitude`` of ``signal`` (``"e"``: ``S_n`` for ``source="r"``)."""
-        if signal not in self.harmonics:
-            raise ValueError(f"signal must be one of {tuple(self.harmonics)}; got {signal!r}")
+        _params.check_choice("signal", signal, self.harmonics)
         ns = np.asarray(n)
         if np.any(ns < 1) or np.any(ns > self.samples // 4):
             raise ValueError(f"n must be in [1, samples/4 = {self.samples // 4}] (what {self.samples} samples per "
@@ -846,13 +845,17 @@ class ClosedLoopHOSIDF:
         return self._named("PS", "d")
 
     @property
+    def _e_total(self) -> np.ndarray:
+        """``sqrt(sum_n |e_n|**2)`` per frequency: the error's harmonics taken together."""
+        return np.sqrt(np.sum(np.abs(self.e) ** 2, axis=0))
+
+    @property
     def sigma_2(self) -> np.ndarray:
-        total = np.sqrt(np.sum(np.abs(self.e) ** 2, axis=0))
-        return (total - np.abs(self.e[0])) / np.abs(self.e[0])
+        return (self._e_total - np.abs(self.e[0])) / np.abs(self.e[0])
 
     @property
     def rms_excess_df(self) -> np.ndarray:
-        return np.sqrt(np.sum(np.abs(self.e) ** 2, axis=0)) / np.abs(self.e_df[0]) - 1
+        return self._e_total / np.abs(self.e_df[0]) - 1
 
     @property
     def df_error(self) -> np.ndarray:
@@ -868,9 +871,7 @@ class ClosedLoopHOSIDF:
         return int(np.flatnonzero(self.n == n)[0])
 
     def signal(self, name: str) -> np.ndarray:
-        if name not in ("e", "y", "u"):
-            raise ValueError(f"signal must be 'e', 'y' or 'u'; got {name!r}")
-        return getattr(self, name)
+        return getattr(self, _params.check_choice("signal", name, ("e", "y", "u")))
 
     def plot(self, n=(1, 3, 5), signal: str = "e", prediction: bool = True, axes=None):
         """Magnitude of the chosen harmonics against frequency, the prediction dashed beside each."""

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._params import check_choice
 from .model import ALPHAS
 
 
@@ -248,9 +249,7 @@ def paper_data(stem: str, **options):
     >>> sorted(responses) == sorted(ALPHAS), responses[1.0].N.shape
     (True, (1, 500))
     """
-    if stem not in _PAPER_DATA:
-        raise ValueError(f"stem must be one of {', '.join(_PAPER_DATA)}; got {stem!r}")
-    return _PAPER_DATA[stem](**options)
+    return _PAPER_DATA[check_choice("stem", stem, _PAPER_DATA)](**options)
 
 
 def fig_higs(simulation=None):

@@ -20,6 +20,7 @@ import numpy as np
 import sympy as sp
 
 from .._mp import format_number
+from .._params import check_choice
 from ..harmonics import coefficients, describing_function
 from ..model import FractionalHIGS
 from ..switching import regime_boundary_frequency, switching_angle
@@ -315,8 +316,7 @@ def report(fmt: str = "text", label: str | None = None) -> str:
     >>> report("text", label="eq:gamma").splitlines()[1].startswith("[eq:gamma] regime:")
     True
     """
-    if fmt not in FORMATS:
-        raise ValueError(f"format must be one of {', '.join(FORMATS)}; got {fmt!r}")
+    check_choice("format", fmt, FORMATS)
     if label is not None:
         paper.equations(label)  # validates the label
     errata = [e for e in find_errata() if label is None or e.label == label]

@@ -14,6 +14,7 @@ from functools import cached_property
 
 import sympy as sp
 
+from .._params import check_choice
 from .latex import read
 
 
@@ -76,8 +77,7 @@ def equations(label: str | None = None) -> list[PrintedEquation]:
     """
     if label is None:
         return list(_EQUATIONS)
-    if label not in LABELS:
-        raise ValueError(f"label must be one of {', '.join(LABELS)}; got {label!r}")
+    check_choice("label", label, LABELS)
     return [eq for eq in _EQUATIONS if eq.label == label]
 
 
