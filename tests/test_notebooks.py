@@ -52,3 +52,32 @@ def test_reproduce_writes_executed_notebooks_with_outputs(tmp_path):
     assert execute_notebooks(out, source=src) == ["01_tiny.ipynb"]
     nb = nbformat.read(out / "01_tiny.ipynb", as_version=4)
     assert nb.cells[0].outputs[0].text.startswith("0.7159")
+
+
+def test_a_kept_kernel_runs_each_notebook_in_a_fresh_namespace(tmp_path):
+    # reproduce's workers keep one kernel for their notebooks: the second notebook must not see the first's
+    # names or figures, its execution counts start at 1, and a failing cell is still an error
+    import nbformat
+
+    from higsym import reproduce
+
+    first, second, third = (tmp_path / "01_a.py", tmp_path / "02_b.py", tmp_path / "03_c.py")
+    first.write_text("# %%\nimport os\nsecret = 41\nimport matplotlib.pyplot as plt\nfig = plt.figure()\n"
+                     "pid = os.getpid()\nprint(pid)\n")
+    second.write_text("# %%\nimport os\nimport matplotlib.pyplot as plt\n"
+                      "print('secret' in dir(), len(plt.get_fignums()), os.getpid(), os.getcwd())\n")
+    third.write_text("# %%\nprint(undefined_name)\n")
+    try:
+        a = nbformat.reads(reproduce._execute_notebook(str(first), keep_kernel=True), as_version=4)
+        b = nbformat.reads(reproduce._execute_notebook(str(second), keep_kernel=True), as_version=4)
+        with pytest.raises(Exception, match="undefined_name"):
+            reproduce._execute_notebook(str(third), keep_kernel=True)
+    finally:
+        for km in reproduce._KEPT_KERNEL:
+            from jupyter_core.utils import run_sync
+
+            run_sync(km.shutdown_kernel)(now=True)
+        reproduce._KEPT_KERNEL.clear()
+    pid = a.cells[0].outputs[0].text.strip()
+    assert b.cells[0].outputs[0].text.split() == ["False", "0", pid, str(tmp_path)]  # the same kernel, reset
+    assert [c.execution_count for c in b.cells] == [1]

@@ -284,10 +284,48 @@ def _write_table(folder: _Folder, step: str, stem: str, columns, rows, caption: 
     return [f"{stem}.csv", f"{stem}.tex"]
 
 
-def _execute_notebook(path: str, timeout: int = 600) -> str:
-    """The notebook ``path`` (jupytext percent format) executed in a fresh kernel, as ``.ipynb`` text.
+#: run in a kept kernel before each notebook after its first: what a fresh kernel would not have (the last
+#: notebook's names, its open figures, the once-only warning registries) removed; the imports stay
+_RESET_CELL = """%reset -f
+import sys as _sys
+import matplotlib.pyplot as _plt
+_plt.close("all")
+for _module in list(_sys.modules.values()):
+    getattr(_module, "__warningregistry__", {}).clear()
+del _sys, _plt, _module
+"""
 
-    Runs in a worker process of :func:`main` (or in this one for :func:`execute_notebooks`).
+#: this process's kept kernel (:func:`_execute_notebook` with ``keep_kernel``): a manager, or None
+_KEPT_KERNEL: list = []
+
+
+def _kept_kernel_manager():
+    """The kernel manager kept by this (worker) process, started on the first call; shut down at its exit."""
+    from multiprocessing import util
+
+    from jupyter_client.manager import AsyncKernelManager
+    from jupyter_core.utils import run_sync
+
+    if _KEPT_KERNEL and _KEPT_KERNEL[0].has_kernel:
+        return _KEPT_KERNEL[0], False
+    km = AsyncKernelManager(kernel_name="python3")
+    _KEPT_KERNEL[:] = [km]
+    # a pool's worker leaves through multiprocessing's exit handlers, not atexit (the kernel also stops
+    # by itself when this process dies: ipykernel watches its parent)
+    util.Finalize(km, run_sync(km.shutdown_kernel), kwargs={"now": True}, exitpriority=10)
+    return km, True
+
+
+def _execute_notebook(path: str, timeout: int = 600, keep_kernel: bool = False) -> str:
+    """The notebook ``path`` (jupytext percent format) executed, as ``.ipynb`` text.
+
+    In a fresh kernel; with ``keep_kernel`` in this process's kept kernel (started by the first
+    call), whose namespace is reset before each notebook after the first (:data:`_RESET_CELL`:
+    names, figures and warning registries cleared, imported modules kept): the kernel's start-up
+    and the imports of numpy, matplotlib and higsym are paid once per process instead of once per
+    notebook. Each notebook's execution counts still start at 1. Runs in a worker process of
+    :func:`main` (which keeps a kernel in each worker; CI's documentation build executes every
+    notebook in a fresh kernel of its own), or in this one for :func:`execute_notebooks`.
     """
     import jupytext
     import nbformat
@@ -296,10 +334,28 @@ def _execute_notebook(path: str, timeout: int = 600) -> str:
     path = Path(path)
     nb = jupytext.read(path)
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    resources = {"metadata": {"path": str(path.parent)}}
     # the kernel's own start-up chatter (ipykernel's transport warning) would break the progress lines;
     # a failing cell is still an error output in the notebook and an exception here
-    NotebookClient(nb, timeout=timeout, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute(stderr=subprocess.DEVNULL)
+    if not keep_kernel:
+        NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources).execute(
+            stderr=subprocess.DEVNULL)
+        return nbformat.writes(nb)
+    km, new = _kept_kernel_manager()
+    if not new:
+        reset = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(_RESET_CELL + f"__import__('os').chdir("
+                                                                          f"{str(path.parent)!r})\n")])
+        client = NotebookClient(reset, km=km, timeout=60)
+        try:
+            client.execute()
+        finally:
+            client.kc.stop_channels()
+    client = NotebookClient(nb, km=km, timeout=timeout, kernel_name="python3", resources=resources)
+    try:
+        client.execute(stderr=subprocess.DEVNULL, cwd=str(path.parent))
+    finally:
+        if client.kc is not None:
+            client.kc.stop_channels()
     return nbformat.writes(nb)
 
 
@@ -615,7 +671,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
                     fut = Future()
                     fut.set_result(hit)
                 else:
-                    fut = sched.submit(4 + rank / 100, _execute_notebook, str(path))
+                    fut = sched.submit(4 + rank / 100, _execute_notebook, str(path), 600, True)
                 nb_jobs.append((path, key, fut))
             nb_jobs.sort(key=lambda job: job[0].name)
 
