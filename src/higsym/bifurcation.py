@@ -1,0 +1,681 @@
+"""Periodic orbits followed in frequency: continuation, folds, pitchforks, period doublings, subharmonics.
+
+Issue 26 (docs/orbits.md). The harmonic balance of :mod:`higsym.orbit` (``R(V) = C*(V - F) +
+G*W(V) = 0`` over the solved harmonics ``V`` of the element's input) is taken as a function of the
+unknowns *and* the drive's frequency ``omega``:
+
+* :func:`continue_orbit`: pseudo-arclength continuation of an orbit in ``omega``. In the scaled
+  unknowns ``z = (x/|V_1|, omega/omega_0)`` (``x``: real and imaginary parts of the solved
+  harmonics), the predictor steps ``ds`` along the branch's unit tangent ``t`` (the null vector
+  of ``[dR/dx, dR/domega]``), the corrector is Newton on the system augmented by the arclength
+  condition ``t . (z - z_pred) = 0``; the step grows after a corrector of at most 2 iterations,
+  shrinks after 5 or more and is halved on a failure. ``dR/dx`` is the element's exact Jacobian
+  (:mod:`higsym.periodic`), ``dR/domega`` central differences of the residual in ``omega`` (the
+  loop's parts and the element's map at ``omega*(1 +- 1e-6)``). The switching structure is
+  whatever the element's map simulates at each point (``switches`` per period), so the branch is
+  followed across its changes; a change of the count is an event located by bisection.
+* Along the branch (``stability=...``) the multipliers of each orbit's period map
+  (:meth:`~higsym.orbit.PeriodicOrbit.stability`) are computed; a real multiplier through ``+1``
+  where ``d omega/ds`` changes sign is a **fold**, through ``+1`` with ``omega`` going on a
+  **symmetry-breaking pitchfork** on a half-wave symmetric branch (a branch point otherwise),
+  through ``-1`` a **period doubling**, a complex pair through the unit circle a torus
+  (Neimark-Sacker) bifurcation. Each is located by the secant method on the test function (the
+  tangent's ``omega`` component for a fold, the crossing multiplier minus ``+-1`` otherwise) to
+  ``locate_tol`` relative in ``omega`` (:class:`Branch`, :class:`BranchEvent`).
+* :func:`subharmonic_orbit`: the harmonic balance on the base frequency ``omega/k`` with the drive
+  at harmonic ``k`` (every harmonic of ``omega/k`` solved for; for odd ``k`` the half-wave
+  symmetric ones of the base period first): a steady state of period ``k*T``
+  (:class:`SubharmonicOrbit`, harmonics on its own base frequency, docs/conventions.md).
+* :func:`steady_states`: every orbit found at one frequency, period-``T`` and subharmonic, with its
+  period, stability verdict and how it was found.
+* :func:`check_on_orbit`: an orbit against the loop's own sampled recurrence with the memory
+  compressed (:class:`~higsym.orbit._CompressedPeriodMap`, the route of
+  :meth:`~higsym.orbit.PeriodicOrbit.stability`) iterated for many periods from the orbit's state:
+  the FFT of the last period against the orbit, Richardson-extrapolated in the step, and the
+  deviation's ratio per period (the approach rate).
+
+:class:`PolynomialElement` (``w = c_1 v + c_2 v^2 + c_3 v^3``, with an exact periodic map) makes the
+forced oscillators where these bifurcations are known (Duffing's hardening resonance with its two
+folds; the quadratic oscillator's period doubling near twice its natural frequency and the
+subharmonic born there), on which the tests check this module.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _params
+from ._io import atomic_write
+from ._plotting import new_axes
+from .element import ElementBase, StaticRunner
+from .orbit import COUPLING, OrbitError, PeriodicOrbit, _jacobian, _LoopHarmonics, _real_system, periodic_orbit
+
+#: relative step in ``omega`` of the central differences ``dR/domega``
+OMEGA_STEP = 1e-6
+#: kinds of :class:`BranchEvent`
+EVENT_KINDS = ("fold", "pitchfork", "branch point", "period doubling", "torus", "switching", "end")
+
+
+# --- a memoryless polynomial element with an exact periodic map -----------------------------------------------
+
+class _PolynomialMap:
+    """The periodic map of ``w = c1*v + c2*v**2 + c3*v**3``: ``W = FFT(p(v))``, ``dW = FFT(p'(v)*dv)`` (exact)."""
+
+    linear = None
+
+    def __init__(self, c, omega: float, samples: int, variant: str):
+        self.c = c
+        self.omega, self.M, self.variant = float(omega), int(samples), variant
+        self.T = 2 * math.pi / self.omega
+        self.k = np.arange(self.M // 2 + 1)
+        self.last = None
+
+    def __call__(self, V: np.ndarray) -> np.ndarray:
+        v = np.fft.irfft(np.asarray(V, dtype=complex) * self.M, n=self.M)
+        c1, c2, c3 = self.c
+        w = v * (c1 + v * (c2 + v * c3))
+        self.last = dict(v=v, w=w, mode=np.full(self.M, 1, dtype=np.int8), switches=0)
+        return np.fft.rfft(w) / self.M
+
+    def jacobian(self, ks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``A[k, l] = P'[k - l]``, ``B[k, l] = P'[k + l]`` with ``P'`` the two-sided harmonics of ``p'(v)``."""
+        c1, c2, c3 = self.c
+        v = self.last["v"]
+        P = np.fft.fft(c1 + v * (2 * c2 + 3 * c3 * v)) / self.M
+        ks = np.asarray(ks)
+        return P[(ks[:, None] - ks[None, :]) % self.M], P[(ks[:, None] + ks[None, :]) % self.M]
+
+    def gain_bound(self, ks: np.ndarray) -> np.ndarray:
+        c1, c2, c3 = self.c
+        vmax = float(np.max(np.abs(self.last["v"]))) if self.last is not None else 1.0
+        return np.full(np.size(ks), abs(c1) + 2 * abs(c2) * vmax + 3 * abs(c3) * vmax**2)
+
+    def linearization(self, how: str, s: np.ndarray):
+        return np.full(s.shape, self.c[0], dtype=complex) if how == "gain" and self.c[0] else None
+
+    def state_at(self, index: int, V: np.ndarray, W: np.ndarray) -> dict:
+        return {}
+
+
+class PolynomialElement(ElementBase):
+    """The memoryless element ``w = c1*v + c2*v**2 + c3*v**3``, with an exact periodic map and Jacobian.
+
+    Not homogeneous: :meth:`hosidf` is at the input ``sin(omega*t)`` (``e_hat = 1``). In a loop
+    with a lightly damped plant it makes the forced oscillators whose bifurcations are known:
+    ``c3 > 0`` Duffing's hardening resonance (two folds), ``c2 != 0`` the quadratic oscillator's
+    period doubling near twice the natural frequency (module docstring).
+
+    Examples
+    --------
+    >>> el = PolynomialElement(c3=1.0)
+    >>> complex(el.describing_function(1.0)), complex(el.hosidf(3, 1.0))     # sin**3 = (3 sin - sin 3t)/4
+    ((0.75+0j), (-0.25+0j))
+    >>> pm = el.periodic(1.0, 64)
+    >>> V = np.zeros(33, dtype=complex); V[1] = -0.5j
+    >>> bool(abs(pm(V)[3] - (-0.25) / 2j) < 1e-15)
+    True
+    """
+
+    def __init__(self, c1: float = 0.0, c2: float = 0.0, c3: float = 0.0):
+        self.c = tuple(_params.check_finite_scalar(name, value) for name, value in (("c1", c1), ("c2", c2),
+                                                                                      ("c3", c3)))
+
+    @property
+    def parameters(self) -> dict:
+        return dict(zip(("c1", "c2", "c3"), self.c))
+
+    def __repr__(self) -> str:
+        return "PolynomialElement(c1={}, c2={}, c3={})".format(*self.c)
+
+    def hosidf(self, n: Any, omega: Any, dps: int | None = None):
+        """``N_n`` for the input ``sin(omega*t)``: ``N_1 = c1 + 3*c3/4``, ``N_2 = -1j*c2/2``, ``N_3 = -c3/4``."""
+        c1, c2, c3 = self.c
+        n = np.asarray(n)
+        out = np.select([n == 1, n == 2, n == 3], [c1 + 0.75 * c3 + 0j, -0.5j * c2 + 0j, -0.25 * c3 + 0j], 0j)
+        return out + 0 * np.asarray(omega, dtype=float)
+
+    def runner(self, h, steps, variant="paper", memory="compressed", impulse=0.0, state=None):
+        c1, c2, c3 = self.c
+        return StaticRunner(lambda v: v * (c1 + v * (c2 + v * c3)))
+
+    def periodic(self, omega: float, samples: int, variant: str = "paper") -> _PolynomialMap:
+        """The exact periodic map (``W`` by one FFT, the Jacobian from the harmonics of ``p'(v)``)."""
+        return _PolynomialMap(self.c, omega, samples, variant)
+
+
+# --- the harmonic balance as a function of (V, omega) --------------------------------------------------------
+
+class _SubharmonicHarmonics(_LoopHarmonics):
+    """The loop's linear parts at the harmonics of the base frequency ``omega/k`` with the drive at harmonic ``k``
+    (``k = 1``: :class:`~higsym.orbit._LoopHarmonics` itself)."""
+
+    def __init__(self, loop, omega: float, k: int, samples: int, source: str, amplitude: float, symmetric: bool):
+        super().__init__(loop, omega / k, samples, source, amplitude, symmetric)
+        self.drive_harmonic = k
+        if k == 1:
+            return
+        drive = self.R if source == "r" else self.D
+        drive[1], drive[k] = 0.0, amplitude / 2j
+        o = self.odd[self.odd > 0]
+        den = 1 + self.pre[o] * self.P[o] * self.par[o]
+        F = self.pre[o] * (self.R[o] - self.P[o] * self.D[o]) / den
+        self.F = F if symmetric else np.concatenate([[0.0], F])
+
+
+class _Balance:
+    """``R(x, omega)`` for one family of orbits (drive harmonic ``k``, half-wave symmetric or not), with its
+    Jacobians; ``x`` holds the real and imaginary parts of the solved harmonics of the coupled block."""
+
+    def __init__(self, loop, samples, source, amplitude, variant, symmetric, k=1):
+        self.loop, self.samples, self.source, self.amplitude = loop, samples, source, amplitude
+        self.variant, self.symmetric, self.k = variant, symmetric, k
+        self._cache: dict = {}
+        self.evaluations = 0
+
+    def at(self, omega: float):
+        key = float(omega)
+        if key not in self._cache:
+            if len(self._cache) > 6:
+                self._cache.pop(next(iter(self._cache)))
+            lh = _SubharmonicHarmonics(self.loop, key, self.k, self.samples, self.source, self.amplitude,
+                                       self.symmetric)
+            pe = self.loop.element.periodic(key / self.k, self.samples, self.variant)
+            self._cache[key] = (lh, pe)
+        return self._cache[key]
+
+    def block(self, omega: float, V: np.ndarray) -> int:
+        """How many solved harmonics take Newton steps (as :func:`higsym.orbit._newton`: the coupled ones)."""
+        lh, pe = self.at(omega)
+        pe(V)
+        coupled = np.flatnonzero(np.abs(lh.G) * pe.gain_bound(lh.odd) >= COUPLING)
+        return max(int(coupled[-1]) + 1 if coupled.size else 1, min(8, lh.odd.size))
+
+    def residual(self, V: np.ndarray, omega: float):
+        """``(R over the solved harmonics, W)`` at the full harmonic vector ``V`` (``k = 0..samples/2``)."""
+        lh, pe = self.at(omega)
+        W = pe(V)
+        self.evaluations += 1
+        return lh.C * (V[lh.odd] - lh.F) + lh.G * W[lh.odd], W
+
+    def jacobian(self, V: np.ndarray, omega: float, nb: int) -> np.ndarray:
+        """The real form of ``dR/dV`` over the first ``nb`` solved harmonics (the map's last call must be at ``V``)."""
+        lh, pe = self.at(omega)
+        block = lh.odd[:nb]
+        A, B = _jacobian(pe, lh, V, block)
+        G = lh.G[:nb, None]
+        return _real_system(G * A, G * B, lh.C[:nb], not self.symmetric)
+
+    def d_omega(self, V: np.ndarray, omega: float, nb: int) -> np.ndarray:
+        """Central differences of ``R`` in ``omega`` at fixed ``V``, real form over the block."""
+        d = OMEGA_STEP * omega
+        Rp, _ = self.residual(V, omega + d)
+        Rm, _ = self.residual(V, omega - d)
+        dR = (Rp - Rm)[:nb] / (2 * d)
+        self.residual(V, omega)  # leave the map at V, omega
+        return np.concatenate([dR.real, dR.imag])
+
+    def full(self, omega: float, Vb: np.ndarray) -> np.ndarray:
+        lh, _ = self.at(omega)
+        V = np.zeros(lh.k.size, dtype=complex)
+        V[lh.odd[:Vb.size]] = Vb
+        return V
+
+
+@dataclass
+class _Point:
+    """A converged point of a branch: scaled unknowns, its harmonics, tangent, corrector iterations."""
+
+    omega: float
+    V: np.ndarray
+    W: np.ndarray
+    residual: float
+    iterations: int
+    tangent: np.ndarray | None = None
+    s: float = 0.0
+    switches: int = 0
+
+
+class _Continuation:
+    """Predictor and corrector of :func:`continue_orbit` in the scaled unknowns ``(x/scale, omega/omega0)``."""
+
+    def __init__(self, balance: _Balance, omega0: float, V0: np.ndarray, tol: float, max_iterations: int):
+        self.b, self.omega0, self.tol, self.max_iterations = balance, omega0, tol, max_iterations
+        lh, _ = balance.at(omega0)
+        self.nb = balance.block(omega0, V0)
+        self.sel = lh.odd[:self.nb]
+        self.rest = lh.odd[self.nb:]
+        first = np.flatnonzero(lh.odd == 1)
+        drive = np.flatnonzero(lh.odd == balance.k)
+        self.scale = max(float(np.max(np.abs(V0[lh.odd]))), float(np.abs(lh.F[drive[0]])) if drive.size else 0.0,
+                         float(abs(V0[lh.odd[first[0]]])) if first.size else 0.0, 1e-300)
+
+    def pack(self, V: np.ndarray, omega: float) -> np.ndarray:
+        Vb = V[self.sel]
+        return np.concatenate([Vb.real / self.scale, Vb.imag / self.scale, [omega / self.omega0]])
+
+    def unpack(self, z: np.ndarray, V_rest: np.ndarray) -> tuple[np.ndarray, float]:
+        omega = float(z[-1]) * self.omega0
+        x = z[:-1] * self.scale
+        V = self.b.full(omega, x[:self.nb] + 1j * x[self.nb:])
+        if self.rest.size:
+            V[self.rest] = V_rest
+        if not self.b.symmetric:
+            V[0] = V[0].real
+        return V, omega
+
+    def system(self, z, V_rest):
+        """``(V, omega, R over all solved, W, real block residual / scale, [dR/dz] over the block)``."""
+        V, omega = self.unpack(z, V_rest)
+        R, W = self.b.residual(V, omega)
+        Rb = R[:self.nb] / self.scale
+        Jx = self.b.jacobian(V, omega, self.nb)
+        Jw = self.b.d_omega(V, omega, self.nb) * (self.omega0 / self.scale)
+        return V, omega, R, W, np.concatenate([Rb.real, Rb.imag]), np.column_stack([Jx, Jw])
+
+    def tangent(self, J: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        t = np.linalg.solve(np.vstack([J, previous]), np.concatenate([np.zeros(J.shape[0]), [1.0]]))
+        return t / np.linalg.norm(t)
+
+    def correct(self, z_pred: np.ndarray, direction: np.ndarray, V_rest: np.ndarray, fixed_omega: bool = False):
+        """Newton on ``R = 0`` with ``direction . (z - z_pred) = 0`` (``fixed_omega``: ``omega`` held instead).
+        ``(point, J)`` or ``(None, None)``."""
+        z = z_pred.copy()
+        row = np.zeros(z.size)
+        row[-1] = 1.0
+        constraint = row if fixed_omega else direction
+        last = math.inf
+        for it in range(self.max_iterations + 1):
+            V, omega, R, W, Rb, J = self.system(z, V_rest)
+            res = float(np.max(np.abs(R))) / self.scale
+            if not np.isfinite(res):
+                return None, None
+            if res <= self.tol:
+                return _Point(omega, V, W, res, it), J
+            if it >= 3 and res > 0.5 * last or res > 1e3 * last:
+                return None, None
+            last = res
+            if self.rest.size:  # the harmonics the loop attenuates: substitution V_k = F_k - G_k*W_k
+                V_rest = V[self.rest] - R[self.nb:]
+            lhs = np.vstack([J, constraint])
+            rhs = -np.concatenate([Rb, [constraint @ (z - z_pred)]])
+            try:
+                z = z + np.linalg.solve(lhs, rhs)
+            except np.linalg.LinAlgError:
+                return None, None
+        return None, None
+
+
+# --- the branch -------------------------------------------------------------------------------------------
+
+@dataclass
+class BranchEvent:
+    """A bifurcation (or a change of the switching structure, or the branch's end) found along a branch.
+
+    ``kind``: one of :data:`EVENT_KINDS`; ``omega``: where it was located (to ``tolerance``
+    relative, the bracket's width); ``multiplier``: the crossing multiplier there (``nan`` for
+    ``"switching"``/``"end"``); ``detail``: a sentence (switches per period either side, the
+    bracket, the reason a branch ended).
+
+    Examples
+    --------
+    >>> BranchEvent("fold", 1.5, 1.0 + 0j, 1e-4, "").kind
+    'fold'
+    """
+
+    kind: str
+    omega: float
+    multiplier: complex
+    tolerance: float
+    detail: str
+
+
+@dataclass
+class Branch:
+    """:func:`continue_orbit`: the points of a branch of periodic orbits in ``omega``.
+
+    ``omega[i]``, ``orbits[i]`` (:class:`~higsym.orbit.PeriodicOrbit`), ``s[i]`` (scaled
+    arclength), ``d_omega[i]`` (the tangent's ``omega`` component: its sign change is a fold),
+    ``switches[i]`` (switches per period), ``multipliers[i]`` (every multiplier of the period map,
+    largest first; empty without ``stability``), ``verdicts[i]``; ``events``: the
+    :class:`BranchEvent` list, located; ``symmetric``: whether the branch is half-wave symmetric.
+
+    Examples
+    --------
+    >>> b = Branch(symmetric=True)
+    >>> b.to_rows()
+    []
+    """
+
+    symmetric: bool
+    omega: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    orbits: list = field(default_factory=list, repr=False)
+    s: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    d_omega: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    switches: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    multipliers: list = field(default_factory=list, repr=False)
+    verdicts: list = field(default_factory=list)
+    events: list = field(default_factory=list)
+    iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), repr=False)
+    seconds: float = 0.0
+
+    def S(self, n: int = 1) -> np.ndarray:
+        """``S_n`` (``n >= 1``; the mean ``S_0`` is :meth:`mean`) at every point (docs/conventions.md)."""
+        return np.array([complex(o.hosidf("e", n)) for o in self.orbits])
+
+    def mean(self) -> np.ndarray:
+        """``S_0``, the mean of ``e`` over the amplitude, at every point."""
+        return np.array([o.mean("e") for o in self.orbits])
+
+    def largest(self) -> np.ndarray:
+        """The largest multiplier magnitude at every point (NaN without stability)."""
+        return np.array([float(np.max(np.abs(m))) if len(m) else math.nan for m in self.multipliers])
+
+    def to_rows(self) -> list[dict]:
+        """One dict per point (``omega``, ``|S_1|``, ``S_0``, switches, verdict, largest ``|mu|``), then the events."""
+        rows = [dict(kind="point", omega=float(w), S1=float(abs(self.orbits[i].hosidf("e", 1))),
+                     S0=float(self.orbits[i].mean("e")), switches=int(self.switches[i]), verdict=self.verdicts[i],
+                     largest_multiplier=float(self.largest()[i]), d_omega_ds=float(self.d_omega[i]))
+                for i, w in enumerate(self.omega)]
+        rows += [dict(kind=e.kind, omega=e.omega, multiplier=str(complex(e.multiplier)), tolerance=e.tolerance,
+                      detail=e.detail) for e in self.events]
+        return rows
+
+    def to_dataframe(self):
+        """The points and events as a pandas DataFrame (:meth:`to_rows`)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.to_rows())
+
+    def write(self, path) -> None:
+        """The points and events as CSV (``.csv``) or JSON (``.json``), written atomically."""
+        import json
+
+        path = str(path)
+        if path.endswith(".json"):
+            atomic_write(path, json.dumps(self.to_rows(), indent=1))
+        elif path.endswith(".csv"):
+            atomic_write(path, self.to_dataframe().to_csv(index=False))
+        else:
+            raise ValueError(f"path must end in .csv or .json; got {path!r}")
+
+    def plot(self, ax=None) -> np.ndarray:
+        """``|S_1|`` and the mean ``S_0`` against ``omega`` (stable points filled), the largest ``|mu|`` below,
+        the events marked (2 Axes)."""
+        a0, a1 = axes = new_axes(ax, 2, figsize=(6.4, 5), sharex=True)
+        S1 = np.abs(self.S(1)) if self.orbits else np.zeros(0)
+        a0.plot(self.omega, S1, color="C0", lw=1, label=r"$|S_1|$")
+        stable = np.array([v == "attracting" for v in self.verdicts], dtype=bool)
+        if stable.size:
+            a0.plot(self.omega[stable], S1[stable], "o", color="C0", ms=3, label="attracting")
+            a0.plot(self.omega[~stable], S1[~stable], "o", mfc="none", color="C3", ms=3, label="not attracting")
+        if not self.symmetric:
+            a0.plot(self.omega, np.abs(self.mean()), color="C2", lw=1, label=r"$|S_0|$")
+        a1.plot(self.omega, self.largest(), color="C1", marker=".", lw=1)
+        a1.axhline(1.0, color="0.6", lw=0.8, ls="--")
+        for j, e in enumerate(self.events):
+            for a in axes:
+                a.axvline(e.omega, color=f"C{4 + j % 5}", lw=0.8, ls=":", label=e.kind if a is a0 else None)
+        a0.set_ylabel(r"$|S_n|$")
+        a1.set_ylabel(r"largest $|\mu|$")
+        a1.set_xlabel(r"$\omega$ (rad/s)")
+        a0.legend(fontsize=7)
+        return axes
+
+
+def _orbit_at(balance: _Balance, point: _Point, tol: float) -> PeriodicOrbit:
+    """The :class:`~higsym.orbit.PeriodicOrbit` of a converged point (the solver started on it returns at once)."""
+    b = balance
+    start = PeriodicOrbit(loop=b.loop, omega=point.omega, source=b.source, amplitude=b.amplitude, variant=b.variant,
+                          samples=b.samples, harmonics={"v": point.V}, t=np.zeros(0), signals={},
+                          mode=np.zeros(0), half_wave_symmetric=b.symmetric)
+    orbit = periodic_orbit(b.loop, point.omega, source=b.source, amplitude=b.amplitude, samples=b.samples,
+                           variant=b.variant, starts=(start,), tol=max(tol, point.residual) * 1.0001,
+                           all_starts=False, fallback=False, symmetry="auto")
+    return orbit
+
+
+def _real_nearest(mu: np.ndarray, target: float) -> float:
+    real = mu[np.abs(mu.imag) <= 1e-12 * np.maximum(np.abs(mu), 1e-300)].real
+    return float(real[np.argmin(np.abs(real - target))]) if real.size else math.nan
+
+
+def _counts(mu: np.ndarray, margin: float) -> tuple[int, int, int]:
+    """Real multipliers above ``1 + margin``, real ones below ``-1 - margin``, complex ones outside ``1 + margin``."""
+    real = np.abs(mu.imag) <= 1e-12 * np.maximum(np.abs(mu), 1e-300)
+    return (int(np.count_nonzero(real & (mu.real > 1 + margin))), int(np.count_nonzero(real & (mu.real < -1 - margin))),
+            int(np.count_nonzero(~real & (np.abs(mu) > 1 + margin))))
+
+
+def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds_min: float = 1e-5,
+                   ds_max: float = 0.05, max_points: int = 200, stability: Any = False, tol: float = 1e-11,
+                   locate_tol: float = 1e-5, max_iterations: int = 8) -> Branch:
+    """Follow ``orbit``'s branch in ``omega`` towards ``omega_stop`` by pseudo-arclength continuation.
+
+    Parameters
+    ----------
+    orbit : PeriodicOrbit
+        The start (:func:`~higsym.orbit.periodic_orbit`); its loop, source, amplitude, samples,
+        variant and symmetry class (half-wave symmetric or not) are those of the branch.
+    omega_stop : float
+        ``> 0``, ``!= orbit.omega``; the continuation starts towards it and stops when ``omega``
+        leaves the interval between ``orbit.omega`` and ``omega_stop`` (a branch that folds back
+        is followed until it does).
+    ds, ds_min, ds_max : float
+        First, smallest and largest step in the scaled arclength (``0 < ds_min <= ds <= ds_max``);
+        the branch ends (an ``"end"`` event) when the corrector fails at ``ds_min``.
+    max_points : int
+        At most this many points (``>= 2``).
+    stability : bool or dict
+        ``False``: no multipliers (folds and switching changes are still found); ``True`` or a
+        dict of :meth:`~higsym.orbit.PeriodicOrbit.stability` options: the multipliers at every
+        point and at every step of locating an event.
+    tol : float
+        Corrector tolerance, ``max|R_k| <= tol*scale`` (``scale``: the largest solved ``|V_k|``).
+    locate_tol : float
+        Events are located to this relative width in ``omega`` (at most 12 secant or bisection
+        steps each).
+
+    Returns
+    -------
+    Branch
+
+    Raises
+    ------
+    ValueError
+        For ``omega_stop`` not positive or equal to ``orbit.omega``, or bad step sizes.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> duffing = Loop(1 / (s**2 + 0.1 * s + 1), PolynomialElement(c3=1.0), parallel=1.0)   # y'' + .1y' + 2y + y^3 = d
+    >>> o = duffing.periodic_orbit(1.2, source="d", samples=64, starts=("df",), all_starts=False)
+    >>> b = continue_orbit(o, 4.0, ds=0.05, ds_max=0.3)
+    >>> [(e.kind, round(e.omega, 4)) for e in b.events]
+    [('fold', 3.1279), ('fold', 1.9247)]
+    """
+    if not isinstance(orbit, PeriodicOrbit):
+        raise TypeError(f"orbit must be a PeriodicOrbit (higsym.orbit.periodic_orbit); got {type(orbit).__name__}")
+    w_stop = _params.check_positive_scalar("omega_stop", omega_stop)
+    if w_stop == orbit.omega:
+        raise ValueError(f"omega_stop must differ from the orbit's omega = {orbit.omega}; got {omega_stop!r}")
+    for name, value in (("ds", ds), ("ds_min", ds_min), ("ds_max", ds_max), ("tol", tol), ("locate_tol", locate_tol)):
+        _params.check_positive_scalar(name, value)
+    if not ds_min <= ds <= ds_max:
+        raise ValueError(f"the steps must satisfy 0 < ds_min <= ds <= ds_max; got ds_min={ds_min}, ds={ds}, "
+                         f"ds_max={ds_max}")
+    max_points = _params.check_integer("max_points", max_points, 2)
+    max_iterations = _params.check_integer("max_iterations", max_iterations, 1)
+    if not isinstance(stability, (bool, dict)):
+        raise TypeError(f"stability must be True, False or a dict of PeriodicOrbit.stability options; got "
+                        f"{stability!r}")
+    t_start = time.perf_counter()
+    sym = orbit.half_wave_symmetric
+    bal = _Balance(orbit.loop, orbit.samples, orbit.source, orbit.amplitude, orbit.variant, sym)
+    lh, _ = bal.at(orbit.omega)
+    V0 = np.zeros(lh.k.size, dtype=complex)
+    V0[lh.odd] = orbit.harmonics["v"][lh.odd]
+    cont = _Continuation(bal, orbit.omega, V0, tol, max_iterations)
+    lo, hi = sorted((orbit.omega, w_stop))
+    direction = np.zeros(2 * cont.nb + 1)
+    direction[-1] = 1.0 if w_stop > orbit.omega else -1.0
+    first, J = cont.correct(cont.pack(V0, orbit.omega), direction, V0[cont.rest], fixed_omega=True)
+    if first is None:
+        raise OrbitError(f"the start orbit at omega = {orbit.omega} does not satisfy the harmonic balance to "
+                         f"tol = {tol} (its residual: {orbit.residual:.3g}); solve it with a smaller tol")
+    first.tangent = cont.tangent(J, direction)
+    first.switches = _switches(bal, first)
+    points = [first]
+    options = None if stability is False else ({} if stability is True else dict(stability))
+
+    def describe(p: _Point):
+        o = _orbit_at(bal, p, tol)
+        if options is None:
+            return o, np.zeros(0, dtype=complex), "unverified", 0.0
+        st = o.stability(**options)
+        return o, st.multipliers, st.verdict, st.margin
+
+    infos = [describe(first)]
+    step = ds
+    ended = None
+    while len(points) < max_points:
+        p = points[-1]
+        z = cont.pack(p.V, p.omega)
+        new, J = cont.correct(z + step * p.tangent, p.tangent, p.V[cont.rest])
+        if new is None:
+            if step / 2 < ds_min:
+                ended = (f"the corrector failed at the smallest step ds_min = {ds_min} after omega = {p.omega:.8g} "
+                         f"({p.switches} switches per period): the branch cannot be followed further with "
+                         f"{bal.samples} samples per period")
+                break
+            step /= 2
+            continue
+        new.tangent = cont.tangent(J, p.tangent)
+        new.s = p.s + step
+        new.switches = _switches(bal, new)
+        if not lo - 1e-12 * hi <= new.omega <= hi * (1 + 1e-12):
+            break
+        points.append(new)
+        infos.append(describe(new))
+        step = min(step * 1.5, ds_max) if new.iterations <= 2 else max(step * 0.7, ds_min) if new.iterations >= 5 \
+            else step
+    branch = Branch(symmetric=sym, omega=np.array([p.omega for p in points]), orbits=[i[0] for i in infos],
+                    s=np.array([p.s for p in points]), d_omega=np.array([p.tangent[-1] for p in points]),
+                    switches=np.array([p.switches for p in points]), multipliers=[i[1] for i in infos],
+                    verdicts=[i[2] for i in infos], iterations=np.array([p.iterations for p in points]))
+    for i in range(len(points) - 1):
+        branch.events += _events_between(cont, bal, points[i], points[i + 1], infos[i], infos[i + 1], describe,
+                                         locate_tol, sym)
+    if ended:
+        branch.events.append(BranchEvent("end", points[-1].omega, complex(math.nan), 0.0, ended))
+    branch.seconds = time.perf_counter() - t_start
+    return branch
+
+
+def _switches(bal: _Balance, p: _Point) -> int:
+    _, pe = bal.at(p.omega)
+    pe(p.V)
+    return int(pe.last["switches"]) if pe.last is not None and "switches" in pe.last else 0
+
+
+def _between(cont: _Continuation, a: _Point, s: float):
+    """The branch's point at arclength ``s`` between ``a`` and the next point (from ``a`` along its tangent)."""
+    z = cont.pack(a.V, a.omega) + (s - a.s) * a.tangent
+    p, J = cont.correct(z, a.tangent, a.V[cont.rest])
+    if p is None:
+        return None
+    p.tangent = cont.tangent(J, a.tangent)
+    p.s = s
+    return p
+
+
+def _events_between(cont, bal, a: _Point, b: _Point, ia, ib, describe, locate_tol, sym) -> list:
+    events = []
+    fold = a.tangent[-1] * b.tangent[-1] < 0
+    if fold:  # secant on d omega/ds
+        lo, hi, flo, fhi = a, b, a.tangent[-1], b.tangent[-1]
+        best = lo if abs(flo) < abs(fhi) else hi
+        for _ in range(12):
+            s = lo.s - flo * (hi.s - lo.s) / (fhi - flo)
+            s = min(max(s, lo.s + 0.02 * (hi.s - lo.s)), hi.s - 0.02 * (hi.s - lo.s))
+            p = _between(cont, lo, s)
+            if p is None:
+                break
+            best = p
+            if p.tangent[-1] * flo > 0:
+                lo, flo = p, p.tangent[-1]
+            else:
+                hi, fhi = p, p.tangent[-1]
+            if abs(hi.omega - lo.omega) <= locate_tol * best.omega and abs(best.tangent[-1]) < 1e-3:
+                break
+        info = describe(best)
+        mu = _real_nearest(info[1], 1.0) if info[1].size else math.nan
+        width = abs(hi.omega - lo.omega) / best.omega
+        events.append(BranchEvent("fold", best.omega, complex(mu), width,
+                                  f"d omega/ds changes sign ({a.tangent[-1]:+.3g} at {a.omega:.8g}, "
+                                  f"{b.tangent[-1]:+.3g} at {b.omega:.8g}); {best.switches} switches per period"))
+    if a.switches != b.switches:  # bisection on the switch count
+        lo, hi = a, b
+        for _ in range(30):
+            if abs(hi.omega - lo.omega) <= locate_tol * lo.omega:
+                break
+            p = _between(cont, lo, 0.5 * (lo.s + hi.s))
+            if p is None:
+                break
+            if p.switches == a.switches:
+                lo = p
+            else:
+                hi = p
+        events.append(BranchEvent("switching", 0.5 * (lo.omega + hi.omega), complex(math.nan),
+                                  abs(hi.omega - lo.omega) / lo.omega,
+                                  f"{a.switches} -> {b.switches} switches per period between omega = {lo.omega:.8g} "
+                                  f"and {hi.omega:.8g}"))
+    if not ia[1].size or not ib[1].size:
+        return events
+    margin = max(ia[3], ib[3])
+    ca, cb = _counts(ia[1], margin), _counts(ib[1], margin)
+    for index, target, kind in ((0, 1.0, "pitchfork" if sym else "branch point"), (1, -1.0, "period doubling"),
+                                (2, None, "torus")):
+        if ca[index] == cb[index] or (index == 0 and fold):
+            continue
+
+        def test(info):
+            if target is None:
+                mu = info[1][np.abs(info[1].imag) > 1e-12 * np.abs(info[1])]
+                m = mu[np.argmin(np.abs(np.abs(mu) - 1))] if mu.size else complex(math.nan)
+                return float(abs(m) - 1), complex(m)
+            m = _real_nearest(info[1], target)
+            return float((m - target) * np.sign(target)), complex(m)
+
+        lo, hi, flo, fhi = a, b, test(ia)[0], test(ib)[0]
+        best, best_mu = (lo, test(ia)[1]) if abs(flo) < abs(fhi) else (hi, test(ib)[1])
+        for _ in range(12):
+            if not (np.isfinite(flo) and np.isfinite(fhi)) or flo * fhi > 0:
+                break
+            s = lo.s - flo * (hi.s - lo.s) / (fhi - flo)
+            s = min(max(s, lo.s + 0.02 * (hi.s - lo.s)), hi.s - 0.02 * (hi.s - lo.s))
+            p = _between(cont, lo, s)
+            if p is None:
+                break
+            f, m = test(describe(p))
+            best, best_mu = p, m
+            if f * flo > 0:
+                lo, flo = p, f
+            else:
+                hi, fhi = p, f
+            if abs(hi.omega - lo.omega) <= locate_tol * p.omega:
+                break
+        events.append(BranchEvent(kind, best.omega, best_mu, abs(hi.omega - lo.omega) / best.omega,
+                                  f"a multiplier crosses {'the unit circle' if target is None else f'{target:+.0f}'} "
+                                  f"between omega = {a.omega:.8g} and {b.omega:.8g}; {best.switches} switches per "
+                                  "period"))
+    return events
+
+
+__all__ = ["EVENT_KINDS", "PolynomialElement", "Branch", "BranchEvent", "continue_orbit"]
