@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,7 +54,18 @@ from . import _params
 from ._io import atomic_write
 from ._plotting import new_axes
 from .element import ElementBase, StaticRunner
-from .orbit import COUPLING, OrbitError, PeriodicOrbit, _jacobian, _LoopHarmonics, _real_system, periodic_orbit
+from .linear import evaluate
+from .orbit import (
+    COUPLING,
+    SOURCES,
+    OrbitError,
+    PeriodicOrbit,
+    _CompressedPeriodMap,
+    _jacobian,
+    _LoopHarmonics,
+    _real_system,
+    periodic_orbit,
+)
 
 #: relative step in ``omega`` of the central differences ``dR/domega``
 OMEGA_STEP = 1e-6
@@ -281,9 +293,11 @@ class _Continuation:
         t = np.linalg.solve(np.vstack([J, previous]), np.concatenate([np.zeros(J.shape[0]), [1.0]]))
         return t / np.linalg.norm(t)
 
-    def correct(self, z_pred: np.ndarray, direction: np.ndarray, V_rest: np.ndarray, fixed_omega: bool = False):
+    def correct(self, z_pred: np.ndarray, direction: np.ndarray, V_rest: np.ndarray, fixed_omega: bool = False,
+                origin: np.ndarray | None = None):
         """Newton on ``R = 0`` with ``direction . (z - z_pred) = 0`` (``fixed_omega``: ``omega`` held instead).
-        ``(point, J)`` or ``(None, None)``."""
+        ``(point, J)`` or ``(None, None)``; with ``origin`` (the point the predictor stepped from), a corrected
+        point farther from the prediction than the step is refused (it belongs to another piece of branch)."""
         z = z_pred.copy()
         row = np.zeros(z.size)
         row[-1] = 1.0
@@ -295,6 +309,8 @@ class _Continuation:
             if not np.isfinite(res):
                 return None, None
             if res <= self.tol:
+                if origin is not None and np.linalg.norm(z - z_pred) > np.linalg.norm(z_pred - origin):
+                    return None, None  # the corrector left for another piece of the branch (or another branch)
                 return _Point(omega, V, W, res, it), J
             if it >= 3 and res > 0.5 * last or res > 1e3 * last:
                 return None, None
@@ -547,7 +563,7 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
     while len(points) < max_points:
         p = points[-1]
         z = cont.pack(p.V, p.omega)
-        new, J = cont.correct(z + step * p.tangent, p.tangent, p.V[cont.rest])
+        new, J = cont.correct(z + step * p.tangent, p.tangent, p.V[cont.rest], origin=z)
         if new is None:
             if step / 2 < ds_min:
                 ended = (f"the corrector failed at the smallest step ds_min = {ds_min} after omega = {p.omega:.8g} "
@@ -586,8 +602,8 @@ def _switches(bal: _Balance, p: _Point) -> int:
 
 def _between(cont: _Continuation, a: _Point, s: float):
     """The branch's point at arclength ``s`` between ``a`` and the next point (from ``a`` along its tangent)."""
-    z = cont.pack(a.V, a.omega) + (s - a.s) * a.tangent
-    p, J = cont.correct(z, a.tangent, a.V[cont.rest])
+    z0 = cont.pack(a.V, a.omega)
+    p, J = cont.correct(z0 + (s - a.s) * a.tangent, a.tangent, a.V[cont.rest], origin=z0)
     if p is None:
         return None
     p.tangent = cont.tangent(J, a.tangent)
@@ -650,8 +666,10 @@ def _events_between(cont, bal, a: _Point, b: _Point, ia, ib, describe, locate_to
                 mu = info[1][np.abs(info[1].imag) > 1e-12 * np.abs(info[1])]
                 m = mu[np.argmin(np.abs(np.abs(mu) - 1))] if mu.size else complex(math.nan)
                 return float(abs(m) - 1), complex(m)
-            m = _real_nearest(info[1], target)
-            return float((m - target) * np.sign(target)), complex(m)
+            mu = info[1]  # the two multipliers nearest the target: a complex pair gives |mu - target|**2 > 0
+            near = mu[np.argsort(np.abs(mu - target))[:2]]
+            m = _real_nearest(near, target)
+            return float(np.real(np.prod(near - target)) * (1 if target > 0 else 1)), complex(m)
 
         lo, hi, flo, fhi = a, b, test(ia)[0], test(ib)[0]
         best, best_mu = (lo, test(ia)[1]) if abs(flo) < abs(fhi) else (hi, test(ib)[1])
@@ -678,4 +696,467 @@ def _events_between(cont, bal, a: _Point, b: _Point, ia, ib, describe, locate_to
     return events
 
 
-__all__ = ["EVENT_KINDS", "PolynomialElement", "Branch", "BranchEvent", "continue_orbit"]
+# --- subharmonic orbits ------------------------------------------------------------------------------------
+
+#: an orbit solved on the base frequency omega/k whose harmonics off the multiples of k are below this (relative to
+#: its largest) is the period-T orbit, not a subharmonic
+SUBHARMONIC_BELOW = 1e-6
+#: periods of the drive the "simulation" start of :func:`subharmonic_orbit` runs from rest
+SUBHARMONIC_SETTLE = 200
+
+
+@dataclass
+class SubharmonicOrbit:
+    """A periodic steady state of period ``k*T`` (``T = 2*pi/omega``), solved on its base frequency ``omega/k``.
+
+    ``harmonics[name][n]``: two-sided Fourier coefficients of ``e, y, u, v, w`` on the base frequency
+    (``x(t) = sum_n X_n exp(j*n*omega*t/k)``); the drive is harmonic ``k``. :meth:`hosidf` gives
+    ``S_n^(k) = (b_n + 1j*a_n)/amplitude`` on the base frequency (docs/conventions.md, "subharmonic
+    steady states"). ``genuine``: whether it is a subharmonic (harmonics off the multiples of ``k``
+    above :data:`SUBHARMONIC_BELOW` of the largest) rather than the period-``T`` orbit seen on the
+    longer period. ``start``: how it was found; ``notes``: what was asked and answered.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> loop = Loop(1 / (s**2 + 0.1 * s + 1), PolynomialElement(c3=1.0), parallel=1.0)
+    >>> o = subharmonic_orbit(loop, 1.0, 3, source="d", samples=96, start="simulation")
+    >>> o.genuine, o.period_multiple, bool(abs(o.hosidf("e", 3)) > 0)   # far from 3x resonance: the period-T orbit
+    (False, 3, True)
+    """
+
+    loop: Any = field(repr=False)
+    omega: float
+    period_multiple: int
+    source: str
+    amplitude: float
+    variant: str
+    samples: int
+    harmonics: dict = field(repr=False)
+    t: np.ndarray = field(repr=False)
+    signals: dict = field(repr=False)
+    residual: float = 0.0
+    iterations: int = 0
+    start: str = ""
+    genuine: bool = True
+    half_wave_symmetric: bool = False
+    switches_per_period: int = 0
+    notes: list = field(default_factory=list, repr=False)
+    periodic_map: Any = field(default=None, repr=False)
+
+    @property
+    def base(self) -> float:
+        """The orbit's own base frequency ``omega/k``."""
+        return self.omega / self.period_multiple
+
+    def hosidf(self, signal: str = "e", n: Any = 1, frequency: str = "base") -> np.ndarray:
+        """``(b_n + 1j*a_n)/amplitude`` of ``signal`` on the base frequency ``omega/k`` (harmonic ``k`` is the
+        drive's). ``frequency="drive"``, harmonics at the drive's frequency, is answered on the base frequency
+        too, with a note in :attr:`notes` (the steady state has no period ``T``: docs/conventions.md)."""
+        _params.check_choice("signal", signal, self.harmonics)
+        _params.check_choice("frequency", frequency, ("base", "drive"))
+        ns = np.asarray(n)
+        if np.any(ns < 1) or np.any(ns > self.samples // 4):
+            raise ValueError(f"n must be in [1, samples/4 = {self.samples // 4}]; got {n!r}")
+        if frequency == "drive":
+            note = (f"harmonics at the drive's frequency asked of a steady state of period {self.period_multiple}T: "
+                    f"answered on its base frequency omega/{self.period_multiple} = {self.base:.6g} rad/s (harmonic "
+                    f"{self.period_multiple} is the drive's)")
+            if note not in self.notes:
+                self.notes.append(note)
+        return 2j * self.harmonics[signal][ns] / self.amplitude
+
+    def mean(self, signal: str = "e") -> float:
+        """The mean of ``signal`` over ``amplitude`` (``S_0``)."""
+        return float(self.harmonics[signal][0].real / self.amplitude)
+
+    def _linear_state(self, t0: float) -> np.ndarray:
+        loop, wb, H = self.loop, self.base, self.harmonics
+        kk = np.arange(H["e"].size)
+        sel = kk[(kk > 0) & (kk < kk[-1])]
+        IN = loop.IN
+        R = np.zeros(kk.size, dtype=complex)
+        D = np.zeros_like(R)
+        (R if self.source == "r" else D)[self.period_multiple] = self.amplitude / 2j
+        U = np.zeros((loop.B.shape[1], sel.size), dtype=complex)
+        U[IN["r"]], U[IN["d"]], U[IN["rdot"]], U[IN["w"]] = R[sel], D[sel], 1j * sel * wb * R[sel], H["w"][sel]
+        X = np.stack([np.linalg.solve(1j * n * wb * np.eye(loop.nx) - loop.A, loop.B @ U[:, i])
+                      for i, n in enumerate(sel)], axis=1)
+        x = 2 * np.real(X @ np.exp(1j * sel * wb * t0))
+        u0 = np.zeros(loop.B.shape[1])
+        u0[IN["w"]] = H["w"][0].real
+        o = loop.OUT
+        rows = [o[name] for name in ("e", "v", "u", "y")]
+        z0 = np.array([H[name][0].real for name in ("e", "v", "u", "y")])
+        lhs = np.vstack([loop.A, loop.Cz[rows]])
+        rhs = np.concatenate([-loop.B @ u0, z0 - loop.Dz[rows] @ u0])
+        return x + np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+
+    def stability(self, steps_per_period: int = 2000, delta: float = 1e-6):
+        """The multipliers of the loop's map over ``k*T`` (``steps_per_period`` steps per ``T``), by central
+        differences of :meth:`~higsym.loop.Loop.simulate` from the orbit's state: ``(multipliers, verdict)``.
+        Elements with fractional memory are refused (their state cannot be given to a simulation)."""
+        loop = self.loop
+        if loop.has_memory():
+            raise ValueError("the stability of a subharmonic orbit needs an element without fractional memory "
+                             "(alpha = 1 or a memoryless element); this loop's element has memory")
+        steps = _params.check_integer("steps_per_period", steps_per_period, 16) * self.period_multiple
+        pe = self.periodic_map
+        pe(self.harmonics["v"])
+        st0 = pe.state_at(0, self.harmonics["v"], self.harmonics["w"])
+        keys = list(st0)
+        z0 = np.concatenate([self._linear_state(0.0), [st0[k] for k in keys]])
+        t = np.arange(steps + 1) * (2 * math.pi / self.base / steps)
+        drive = {self.source: self.amplitude * np.sin(self.omega * t)}
+
+        def period_map(z):
+            state = {k: float(z[loop.nx + i]) for i, k in enumerate(keys)}
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                res = loop.simulate(t, variant=self.variant, x0=z[:loop.nx], element_state=state, **drive)
+            xf, sf = res.final_state
+            return np.concatenate([xf, [sf[k] for k in keys]])
+
+        size = delta * max(float(np.max(np.abs(z0))), 1e-300)
+        J = np.column_stack([(period_map(z0 + size * e) - period_map(z0 - size * e)) / (2 * size)
+                             for e in np.eye(z0.size)])
+        mu = np.linalg.eigvals(J)
+        mu = mu[np.argsort(-np.abs(mu))]
+        largest = float(np.max(np.abs(mu)))
+        margin = 100 * delta
+        verdict = "attracting" if largest < 1 - margin else "unstable" if largest > 1 + margin else "marginal"
+        return mu, verdict
+
+
+def _simulated_subharmonic_start(loop, omega, k, samples, source, amplitude, variant, periods):
+    """Harmonics on ``omega/k`` of ``v`` over the last ``k`` periods of the loop simulated from rest."""
+    T = 2 * math.pi / omega
+    M = int(min(max(samples // (2 * k), math.ceil(T * loop.fastest_rate() / 0.4)), 1 << 15))
+    periods = k * max(1, int(periods) // k)
+    t = np.arange(periods * M + 1) * (T / M)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = loop.simulate(t, variant=variant, **{source: amplitude * np.sin(omega * t)})
+    V = np.fft.rfft(res.v[-k * M - 1:-1]) / (k * M)
+    out = np.zeros(samples // 2 + 1, dtype=complex)
+    n = min(out.size - 1, V.size)
+    out[:n] = V[:n]
+    return out
+
+
+def subharmonic_orbit(loop, omega: float, k: int, source: str = "r", amplitude: float = 1.0,
+                      samples: int | None = None, variant: str = "paper", start: Any = "simulation",
+                      tol: float = 1e-11, max_iterations: int = 30, symmetry: str = "auto") -> SubharmonicOrbit:
+    """The steady state of period ``k*T`` for ``amplitude*sin(omega*t)`` in ``source``: harmonic balance on the
+    base frequency ``omega/k`` with the drive at harmonic ``k`` (every harmonic of ``omega/k`` solved for).
+
+    Parameters
+    ----------
+    loop : Loop
+    omega : float
+        The drive's frequency (rad/s, ``> 0``).
+    k : int
+        The period multiple, ``>= 2``.
+    samples : int, optional
+        Samples per base period ``k*T`` (a multiple of 4, at least 64; default ``1024*k``).
+    start : {"simulation"} or array or SubharmonicOrbit
+        ``"simulation"``: the last ``k`` periods of the loop simulated from rest for
+        :data:`SUBHARMONIC_SETTLE` periods; an array: the harmonics of ``v`` on the base frequency
+        (``k = 0..samples/2``); a :class:`SubharmonicOrbit` (same ``k`` and ``samples``), e.g. at a
+        nearby frequency.
+    symmetry : {"auto", "half-wave", "none"}
+        ``"half-wave"`` (odd ``k`` only): the half-wave symmetric orbits of the base period (odd base
+        harmonics); ``"none"``: every harmonic; ``"auto"``: half-wave first for odd ``k``, then every
+        harmonic.
+
+    Raises
+    ------
+    OrbitError
+        When Newton does not converge from the start.
+    ValueError
+        For bad ``omega``, ``k``, ``samples``, ``source``, ``variant``, ``symmetry`` or ``start``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> loop = Loop(1 / (s**2 + 0.02 * s + 1), PolynomialElement(c2=1.0, c3=1.0), parallel=1.0)
+    >>> o = subharmonic_orbit(loop, 2.83, 2, source="d", amplitude=0.5, samples=128)
+    >>> o.genuine, o.residual < 1e-11, round(abs(o.hosidf("y", 1)), 4)         # the period-2T orbit
+    (True, True, 0.793)
+    """
+    w = _params.check_positive_scalar("omega", omega)
+    k = _params.check_integer("k", k, 2)
+    a = _params.check_positive_scalar("amplitude", amplitude)
+    _params.check_choice("source", source, SOURCES)
+    _params.check_variant(variant)
+    _params.check_choice("symmetry", symmetry, ("auto", "half-wave", "none"))
+    samples = _params.check_integer("samples", 1024 * k if samples is None else samples, 64, multiple_of=4)
+    if k >= samples // 4:
+        raise ValueError(f"k must be below samples/4 = {samples // 4}; got {k}")
+    if symmetry == "half-wave" and k % 2 == 0:
+        raise ValueError(f"symmetry='half-wave' needs an odd k (the drive at an odd harmonic of omega/k); got k = {k}")
+    if isinstance(start, SubharmonicOrbit):
+        if start.period_multiple != k or start.samples != samples:
+            raise ValueError(f"a SubharmonicOrbit start must have k = {k} and samples = {samples}")
+        V0, how = start.harmonics["v"] * (a / start.amplitude), f"subharmonic orbit at omega = {start.omega:.6g}"
+    elif isinstance(start, str):
+        _params.check_choice("start", start, ("simulation",))
+        V0 = _simulated_subharmonic_start(loop, w, k, samples, source, a, variant, SUBHARMONIC_SETTLE)
+        how = f"simulation ({SUBHARMONIC_SETTLE} periods from rest)"
+    else:
+        V0 = np.asarray(start, dtype=complex)
+        if V0.shape != (samples // 2 + 1,):
+            raise ValueError(f"start as an array must hold the harmonics k = 0..samples/2 ({samples // 2 + 1}); got "
+                             f"shape {V0.shape}")
+        how = "given harmonics"
+    tried = []
+    classes = ([True] if symmetry == "half-wave" else [True, False] if symmetry == "auto" and k % 2 else [False])
+    for sym in classes:
+        bal = _Balance(loop, samples, source, a, variant, sym, k)
+        lh, pe = bal.at(w)
+        V = np.zeros(lh.k.size, dtype=complex)
+        V[lh.odd] = V0[lh.odd]
+        if not sym:
+            V[0] = V[0].real
+        cont = _Continuation(bal, w, V, tol, max_iterations)
+        point, _ = cont.correct(cont.pack(V, w), np.zeros(2 * cont.nb + 1), V[cont.rest], fixed_omega=True)
+        if point is None:
+            tried.append("half-wave symmetric" if sym else "every harmonic")
+            continue
+        pe(point.V)
+        X = lh.signals(point.V, point.W)
+        off = np.array([n % k != 0 for n in lh.k])
+        off[-1] = False
+        size = float(np.max(np.abs(point.V)))
+        genuine = bool(np.max(np.abs(point.V[off])) > SUBHARMONIC_BELOW * size)
+        signals = {name: np.fft.irfft(X[name] * samples, n=samples) for name in X}
+        orbit = SubharmonicOrbit(loop=loop, omega=w, period_multiple=k, source=source, amplitude=a, variant=variant,
+                                 samples=samples, harmonics=X, t=np.arange(samples) * (2 * math.pi * k / w / samples),
+                                 signals=signals, residual=point.residual, iterations=point.iterations, start=how,
+                                 genuine=genuine, half_wave_symmetric=sym,
+                                 switches_per_period=int((pe.last or {}).get("switches", 0)), periodic_map=pe)
+        if not genuine:
+            orbit.notes.append(f"the harmonics off the multiples of k = {k} are below {SUBHARMONIC_BELOW} of the "
+                               f"largest: this is the period-T orbit, not a subharmonic")
+        return orbit
+    raise OrbitError(f"no orbit of period {k}T found at omega = {w} from the start '{how}' (Newton on the harmonic "
+                     f"balance on omega/{k} did not reach {tol}; tried: {', '.join(tried)})")
+
+
+@dataclass
+class SteadyState:
+    """One entry of :func:`steady_states`: an orbit, its period (in drive periods), stability verdict and how it
+    was found.
+
+    Examples
+    --------
+    >>> SteadyState(None, 1, "attracting", "df", False).period
+    1
+    """
+
+    orbit: Any
+    period: int
+    verdict: str
+    found_by: str
+    symmetric: bool
+    multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+
+
+@dataclass
+class SteadyStates:
+    """:func:`steady_states`: every orbit found at ``omega`` (``found``) and what each search gave (``attempts``).
+
+    Examples
+    --------
+    >>> SteadyStates(1.0).summary()
+    'omega = 1 rad/s: no orbit found'
+    """
+
+    omega: float
+    found: list = field(default_factory=list)
+    attempts: list = field(default_factory=list)
+
+    def summary(self) -> str:
+        """One line per orbit, then the attempts."""
+        if not self.found:
+            return f"omega = {self.omega:g} rad/s: no orbit found"
+        lines = [f"omega = {self.omega:g} rad/s:"]
+        lines += [f"  period {f.period}T, {'half-wave symmetric' if f.symmetric else 'not half-wave symmetric'}, "
+                  f"{f.verdict} (found by {f.found_by})" for f in self.found]
+        lines += [f"  tried: {a}" for a in self.attempts]
+        return "\n".join(lines)
+
+
+def steady_states(loop, omega: float, ks: Any = (2, 3), source: str = "r", amplitude: float = 1.0,
+                  samples: int = 2048, variant: str = "paper", stability: Any = True) -> SteadyStates:
+    """Every steady state found at ``omega``: the period-``T`` orbits (:func:`~higsym.orbit.periodic_orbit` from
+    every start, the mirror image of an orbit without half-wave symmetry included), then the subharmonic ones of
+    period ``k*T`` for each ``k`` in ``ks`` (:func:`subharmonic_orbit` from a simulation from rest), each with its
+    stability verdict (``stability``: ``True`` or a dict of options for the period-``T`` orbits'
+    :meth:`~higsym.orbit.PeriodicOrbit.stability`; ``False``: ``"unverified"``). A subharmonic search that lands
+    on the period-``T`` orbit, or fails, is reported in ``attempts``, not in ``found``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> loop = Loop(1 / (s**2 + 0.02 * s + 1), PolynomialElement(c2=1.0, c3=1.0), parallel=1.0)
+    >>> r = steady_states(loop, 2.83, ks=(2,), source="d", amplitude=0.5, samples=64, stability=False)
+    >>> [(f.period, f.found_by.split(" ")[0]) for f in r.found]
+    [(1, 'df'), (2, 'simulation')]
+    """
+    w = _params.check_positive_scalar("omega", omega)
+    ks = [_params.check_integer("ks", kk, 2) for kk in np.atleast_1d(ks)] if ks is not None else []
+    if not isinstance(stability, (bool, dict)):
+        raise TypeError(f"stability must be True, False or a dict of PeriodicOrbit.stability options; got "
+                        f"{stability!r}")
+    result = SteadyStates(w)
+    try:
+        o = periodic_orbit(loop, w, source=source, amplitude=amplitude, samples=samples, variant=variant)
+    except OrbitError as exc:
+        result.attempts.append(f"period T: {exc}")
+    else:
+        mu, verdict = np.zeros(0), "unverified"
+        if stability is not False:
+            st = o.stability(**({} if stability is True else stability))
+            mu, verdict = st.multipliers, st.verdict
+        result.found.append(SteadyState(o, 1, verdict, o.start, o.half_wave_symmetric, mu))
+        for alt in o.alternatives:
+            mirror = not o.half_wave_symmetric and alt is o.alternatives[0]
+            result.found.append(SteadyState(alt, 1, verdict if mirror else "unverified",
+                                            "mirror image -e(t + T/2)" if mirror else "another start",
+                                            o.half_wave_symmetric))
+        result.attempts.append(f"period T: {len(o.tried)} starts, {1 + len(o.alternatives)} orbits")
+    for kk in ks:
+        try:
+            sub = subharmonic_orbit(loop, w, kk, source=source, amplitude=amplitude, samples=samples * kk // 2,
+                                    variant=variant)
+        except OrbitError as exc:
+            result.attempts.append(f"period {kk}T: {exc}")
+            continue
+        if not sub.genuine:
+            result.attempts.append(f"period {kk}T: Newton from {sub.start} converged (residual {sub.residual:.2g}) to "
+                                   f"the period-T orbit (harmonics off the multiples of {kk} below "
+                                   f"{SUBHARMONIC_BELOW} of the largest)")
+            continue
+        mu, verdict = np.zeros(0), "unverified"
+        if stability is not False and not loop.has_memory():
+            mu, verdict = sub.stability()
+        result.found.append(SteadyState(sub, kk, verdict, sub.start, sub.half_wave_symmetric, mu))
+        result.attempts.append(f"period {kk}T: a subharmonic orbit ({sub.start})")
+    return result
+
+
+# --- an orbit against the loop's sampled recurrence started on it --------------------------------------------
+
+class _RecordedPeriodMap(_CompressedPeriodMap):
+    """:class:`~higsym.orbit._CompressedPeriodMap` that records the element's input over each period."""
+
+    def record(self, periods: int) -> np.ndarray:
+        """The harmonics of ``v`` (``k = 0..M/2``) over each of ``periods`` periods from the orbit's state."""
+        self._restore()
+        z = self.base
+        self._write(z[self.nx + 1:])
+        x, w_prev = z[:self.nx].copy(), float(z[self.nx])
+        step, Phi, KX, zv, cv, gw, lw = self.runner.step, self.Phi, self.known_x, self.z_v, self.c_v, self.g_w, self.l_w
+        out = np.empty((periods, self.M // 2 + 1), dtype=complex)
+        v = np.empty(self.M)
+        for p in range(periods):
+            for j in range(self.M):
+                v[j] = float(cv @ x) + zv[j]
+                wj = step(v[j])
+                x = Phi @ x + KX[j] + gw * wj + lw * (wj - w_prev)
+                w_prev = wj
+            out[p] = np.fft.rfft(v) / self.M
+        return out
+
+
+@dataclass
+class OnOrbitCheck:
+    """:func:`check_on_orbit`: the orbit against the loop's sampled recurrence started on it.
+
+    ``n``: harmonics compared (``0`` is the mean); ``raw[i]``, ``extrapolated[i]``:
+    ``|S_n(recurrence) - S_n(orbit)|/|S_1|`` at the finest step and Richardson-extrapolated in the
+    step (observed order ``step_order``); ``deviation[p]``: ``max_n |S_n(period p) - S_n(orbit)|/|S_1|``
+    per period at the finest step; ``change[p]``: the period-to-period change of ``S_1``, relative;
+    ``approach``: its ratio per period over the last half (the leading multiplier's magnitude).
+
+    Examples
+    --------
+    >>> OnOrbitCheck(np.arange(2), (100,), 4, np.zeros(2), np.zeros(2), 2.0, np.zeros(4), np.zeros(3), 0.5, 1.0).n
+    array([0, 1])
+    """
+
+    n: np.ndarray
+    steps_per_period: tuple
+    periods: int
+    raw: np.ndarray
+    extrapolated: np.ndarray
+    step_order: float
+    deviation: np.ndarray = field(repr=False)
+    change: np.ndarray = field(repr=False)
+    approach: float
+    seconds: float
+
+
+def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 4000), periods: int = 40,
+                   history: int = 200, n_max: int = 6) -> OnOrbitCheck:
+    """Iterate the loop's sampled recurrence (the memory compressed, brought onto the orbit by ``history`` periods
+    of its input: :class:`~higsym.orbit._CompressedPeriodMap`) ``periods`` periods from the orbit's state at each
+    ``steps_per_period``, and compare the harmonics ``n = 0..n_max`` of the error over the last period with the
+    orbit's (:class:`OnOrbitCheck`). ``e`` is taken from the element's input ``v = pre*e`` harmonic by harmonic.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import FractionalHIGS
+    >>> from higsym.loop import Loop
+    >>> s = ct.tf("s")
+    >>> o = Loop(ct.tf([1], [1, 0.2, 1]), FractionalHIGS(0.5, 1, 1), pre=1 + 0.3 / s).periodic_orbit(0.3)
+    >>> c = check_on_orbit(o, steps_per_period=(100, 200), periods=4, history=20, n_max=3)
+    >>> c.n.tolist(), bool(c.raw[1] < 1e-2)
+    ([0, 1, 2, 3], True)
+    """
+    if not isinstance(orbit, PeriodicOrbit):
+        raise TypeError(f"orbit must be a PeriodicOrbit; got {type(orbit).__name__}")
+    periods = _params.check_integer("periods", periods, 2)
+    history = _params.check_integer("history", history, 4)
+    n_max = _params.check_integer("n_max", n_max, 1, orbit.samples // 4)
+    t0 = time.perf_counter()
+    w = orbit.omega
+    ns = np.arange(n_max + 1)
+    pre = np.array([complex(np.ravel(evaluate(orbit.loop.pre, np.array([1j * w * max(n, 1e-9)])))[0]) for n in ns])
+    exact = orbit.harmonics["v"][ns] / pre
+    S1 = abs(exact[1])
+    finals, dev, change = [], np.zeros(0), np.zeros(0)
+    for M in steps_per_period:
+        M = _params.check_integer("steps_per_period", M, 16)
+        pm = _RecordedPeriodMap(orbit, M, history)
+        s = int(round(orbit.t[orbit._integrator_midpoint()] / pm.h)) % M
+        Vp = pm.record(periods)[:, ns] * np.exp(-1j * ns * w * s * pm.h)  # the record starts at t_s = s*h
+        E = Vp / pre
+        finals.append(E[-1])
+        dev = np.max(np.abs(E - exact), axis=1) / S1
+        change = np.abs(np.diff(E[:, 1])) / S1
+    order = 2.0
+    if len(finals) >= 3 and np.all(np.abs(finals[-1] - finals[-2]) > 0):
+        order = float(np.log2(abs(finals[-2][1] - finals[-3][1]) / abs(finals[-1][1] - finals[-2][1])))
+    best = finals[-1]
+    if len(finals) >= 2:
+        best = finals[-1] + (finals[-1] - finals[-2]) / (2.0 ** min(max(order, 1.0), 4.0) - 1)
+    tail = change[change.size // 2:]
+    tail = tail[tail > 0]
+    approach = float(np.median(tail[1:] / tail[:-1])) if tail.size > 2 else math.nan
+    return OnOrbitCheck(n=ns, steps_per_period=tuple(steps_per_period), periods=periods,
+                        raw=np.abs(finals[-1] - exact) / S1, extrapolated=np.abs(best - exact) / S1, step_order=order,
+                        deviation=dev, change=change, approach=approach, seconds=time.perf_counter() - t0)
+
+
+__all__ = ["EVENT_KINDS", "SUBHARMONIC_BELOW", "SUBHARMONIC_SETTLE", "PolynomialElement", "Branch", "BranchEvent",
+           "continue_orbit", "SubharmonicOrbit", "subharmonic_orbit", "SteadyState", "SteadyStates", "steady_states",
+           "OnOrbitCheck", "check_on_orbit"]

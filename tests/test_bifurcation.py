@@ -1,0 +1,186 @@
+"""higsym.bifurcation (issue 26): continuation in omega, folds, period doublings, subharmonic orbits, and the PID
+loop's band checked against the loop's recurrence started on the orbit.
+
+Reference systems with known bifurcations (PolynomialElement, memoryless, exact periodic map):
+
+* Duffing's hardening resonance ``y'' + 0.1 y' + 2 y + y^3 = sin(omega t)``: two folds; checked against the folds
+  of the one-harmonic balance (the discriminant of its cubic in ``Y^2``, an independent closed form) and against
+  the multipliers of the simulated period map (``Loop.simulate``, not the harmonic balance) at the located folds.
+* The quadratic oscillator ``y'' + 0.02 y' + 2 y - y^2 + y^3 = 0.5 sin(omega t)``: its period-T orbit doubles near
+  twice the natural frequency; the period-2T orbit born there is solved by the subharmonic harmonic balance and
+  checked against a simulation of the loop started on it and one from rest.
+"""
+
+import math
+import warnings
+
+import control as ct
+import numpy as np
+import pytest
+
+from higsym.bifurcation import Branch, PolynomialElement, continue_orbit, steady_states, subharmonic_orbit
+from higsym.loop import Loop, pid_loop
+
+s = ct.tf("s")
+BAND = float(np.logspace(np.log10(50.0), 4, 40)[3])  # 75.157 rad/s, docs/orbits.md
+
+
+def duffing():
+    return Loop(1 / (s**2 + 0.1 * s + 1), PolynomialElement(c3=1.0), parallel=1.0)
+
+
+def quadratic():
+    return Loop(1 / (s**2 + 0.02 * s + 1), PolynomialElement(c2=1.0, c3=1.0), parallel=1.0)
+
+
+def one_harmonic_folds():
+    """Frequencies where the cubic 0.5625 z^3 + 1.5 a z^2 + (a^2 + b^2) z - 1 = 0 (z = Y^2, a = 2 - w^2, b = 0.1 w)
+    changes its number of positive roots: the folds of the one-harmonic balance of Duffing's equation."""
+    def roots(w):
+        a, b = 2 - w * w, 0.1 * w
+        r = np.roots([0.5625, 1.5 * a, a * a + b * b, -1.0])
+        return int(np.sum((np.abs(r.imag) < 1e-9) & (r.real > 0)))
+
+    grid = np.linspace(1.5, 3.5, 2001)
+    counts = np.array([roots(w) for w in grid])
+    folds = []
+    for i in np.flatnonzero(np.diff(counts)):
+        lo, hi = grid[i], grid[i + 1]
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if roots(mid) == counts[i] else (lo, mid)
+        folds.append(0.5 * (lo + hi))
+    return sorted(folds)
+
+
+@pytest.fixture(scope="module")
+def duffing_branch():
+    o = duffing().periodic_orbit(1.2, source="d", samples=64, starts=("df",), all_starts=False)
+    return continue_orbit(o, 4.0, ds=0.05, ds_max=0.3, stability=True)
+
+
+def test_duffing_folds_agree_with_the_one_harmonic_balance_and_the_simulated_multipliers(duffing_branch):
+    b = duffing_branch
+    folds = [e for e in b.events if e.kind == "fold"]
+    assert [e.kind for e in b.events] == ["fold", "fold"]
+    upper, lower = folds[0].omega, folds[1].omega
+    ref_lower, ref_upper = one_harmonic_folds()
+    # the one-harmonic balance lacks the third harmonic (|Y_3/Y_1| ~ 1e-2 here): the folds agree to about that
+    assert abs(upper - ref_upper) < 1e-2 * ref_upper and abs(lower - ref_lower) < 1e-2 * ref_lower
+    assert abs(upper - ref_upper) > 1e-6  # and they are not the same computation
+    for e in folds:  # the multiplier at the fold, from the simulated period map (2000 steps per period)
+        assert abs(e.multiplier - 1) < 3e-3 and e.tolerance < 1e-5
+    # between the folds the branch runs back (d omega/ds < 0) and repels: one real multiplier above 1
+    back = b.d_omega < 0
+    assert np.any(back) and all(v == "unstable" for v, m in zip(b.verdicts, back) if m)
+    assert all(v == "attracting" for v, m in zip(b.verdicts, back) if not m)
+    assert np.all(b.omega[back] < upper) and np.all(b.omega[back] > lower)
+
+
+def test_duffing_hysteresis_in_a_simulation(duffing_branch):
+    """Independent of the continuation: inside the fold interval a simulation started on the upper orbit stays
+    there, just above the upper fold it falls to the lower branch."""
+    loop = duffing()
+    b = duffing_branch
+    upper = b.events[0].omega
+    i = int(np.flatnonzero(b.d_omega > 0)[np.argmax(b.omega[b.d_omega > 0] * (b.omega[b.d_omega > 0] < upper))])
+    o = b.orbits[i]  # the last point of the upper branch before the fold (within 2e-3 of it)
+    assert upper - 2e-3 * upper < o.omega < upper
+    x0, _ = o.state(0)
+    for w, stays in ((o.omega, True), (upper * 1.005, False)):
+        T = 2 * math.pi / w
+        t = np.arange(150 * 400 + 1) * (T / 400)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            res = loop.simulate(t, d=np.sin(w * t), x0=x0)
+        swing = float(np.max(np.abs(res.y[-400:])))
+        assert (swing > 2.0) == stays, (w, swing)
+
+
+@pytest.mark.slow
+def test_period_doubling_and_the_subharmonic_born_there():
+    loop = quadratic()
+    o = loop.periodic_orbit(2.2, source="d", amplitude=0.5, samples=64, starts=("df",), all_starts=False,
+                            symmetry="none")
+    assert not o.half_wave_symmetric  # v**2 gives the orbit a mean and even harmonics
+    b = continue_orbit(o, 3.2, ds=0.02, ds_max=0.02, stability=True)
+    pds = [e for e in b.events if e.kind == "period doubling"]
+    assert len(pds) == 2 and [e.kind for e in b.events] == ["period doubling"] * 2
+    for e in pds:
+        assert abs(e.multiplier + 1) < 1e-3 and e.tolerance < 1e-4
+    lo, hi = pds[0].omega, pds[1].omega
+    inside = (b.omega > lo) & (b.omega < hi)
+    assert np.any(inside) and all(b.verdicts[i] == "unstable" for i in np.flatnonzero(inside))
+    # the period-2T orbit inside the tongue: genuine, attracting, and the subharmonic is born at the doubling
+    w = 0.5 * (lo + hi)
+    sub = subharmonic_orbit(loop, w, 2, source="d", amplitude=0.5, samples=128)
+    assert sub.genuine and sub.residual < 1e-11
+    mu, verdict = sub.stability()
+    assert verdict == "attracting"
+    # checked against the loop simulated from its state for 20 periods of 2T (fine steps, memoryless element)
+    T2 = 2 * 2 * math.pi / w
+    M = 4000
+    t = np.arange(20 * M + 1) * (T2 / M)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = loop.simulate(t, d=0.5 * np.sin(w * t), x0=sub._linear_state(0.0))
+    Y = np.fft.rfft(res.y[-M - 1:-1]) / M
+    scale = abs(sub.harmonics["y"][1])
+    assert np.max(np.abs(Y[:8] - sub.harmonics["y"][:8])) < 1e-5 * scale
+    # near the doubling the subharmonic's amplitude vanishes as sqrt(omega - omega_pd) (a supercritical doubling)
+    near = subharmonic_orbit(loop, lo + 0.01, 2, source="d", amplitude=0.5, samples=128, start=sub)
+    ratio = (abs(sub.harmonics["y"][1]) / abs(near.harmonics["y"][1])) ** 2
+    assert near.genuine and abs(ratio - (w - lo) / 0.01) < 0.3 * (w - lo) / 0.01
+    # the drive's frequency is answered on the base frequency, with a note
+    assert np.allclose(sub.hosidf("e", 2, frequency="drive"), sub.hosidf("e", 2)) and "base frequency" in sub.notes[0]
+
+
+def test_steady_states_lists_both_orbits_in_the_tongue():
+    loop = quadratic()
+    r = steady_states(loop, 2.83, ks=(2,), source="d", amplitude=0.5, samples=64)
+    periods = [(f.period, f.verdict) for f in r.found]
+    assert periods == [(1, "unstable"), (2, "attracting")], r.summary()
+
+
+def test_branch_table_export(duffing_branch, tmp_path):
+    b = duffing_branch
+    b.write(tmp_path / "b.csv")
+    b.write(tmp_path / "b.json")
+    df = b.to_dataframe()
+    assert (df["kind"] == "fold").sum() == 2 and (df["kind"] == "point").sum() == b.omega.size
+    assert (tmp_path / "b.csv").read_text().startswith("kind,omega")
+    with pytest.raises(ValueError, match="path"):
+        b.write(tmp_path / "b.txt")
+    axes = b.plot()
+    assert len(axes) == 2
+    assert isinstance(Branch(symmetric=True).to_rows(), list)
+
+
+def test_bad_input_is_refused():
+    o = duffing().periodic_orbit(1.2, source="d", samples=64, starts=("df",), all_starts=False)
+    with pytest.raises(ValueError, match="omega_stop"):
+        continue_orbit(o, 1.2)
+    with pytest.raises(ValueError, match="omega_stop"):
+        continue_orbit(o, -1.0)
+    with pytest.raises(ValueError, match="ds_min <= ds <= ds_max"):
+        continue_orbit(o, 2.0, ds=1.0, ds_max=0.1)
+    with pytest.raises(TypeError, match="orbit must be a PeriodicOrbit"):
+        continue_orbit("orbit", 2.0)
+    with pytest.raises(TypeError, match="stability"):
+        continue_orbit(o, 2.0, stability="yes")
+    with pytest.raises(ValueError, match="k must be"):
+        subharmonic_orbit(duffing(), 1.0, 1)
+    with pytest.raises(ValueError, match="odd k"):
+        subharmonic_orbit(duffing(), 1.0, 2, symmetry="half-wave")
+    with pytest.raises(ValueError, match="start"):
+        subharmonic_orbit(duffing(), 1.0, 2, samples=64, start=np.zeros(3))
+
+
+@pytest.mark.slow
+def test_pid_band_search_returns_the_period_t_asymmetric_orbit():
+    """docs/orbits.md: at 75.157 rad/s the steady state is the period-T orbit without half-wave symmetry; the
+    period-2T search from a simulation from rest lands on it (no subharmonic)."""
+    r = steady_states(pid_loop(0.68), BAND, ks=(2,), stability={"steps_per_period": 400, "history": 100})
+    assert [f.period for f in r.found] == [1, 1] and not r.found[0].symmetric, r.summary()
+    assert r.found[0].verdict == "attracting"
+    assert any("period 2T" in a and ("period-T orbit" in a or "no orbit" in a) for a in r.attempts), r.summary()
