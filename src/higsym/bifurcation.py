@@ -885,7 +885,7 @@ def subharmonic_orbit(loop, omega: float, k: int, source: str = "r", amplitude: 
     >>> s = ct.tf("s")
     >>> loop = Loop(1 / (s**2 + 0.02 * s + 1), PolynomialElement(c2=1.0, c3=1.0), parallel=1.0)
     >>> o = subharmonic_orbit(loop, 2.83, 2, source="d", amplitude=0.5, samples=128)
-    >>> o.genuine, o.residual < 1e-11, round(abs(o.hosidf("y", 1)), 4)         # the period-2T orbit
+    >>> o.genuine, o.residual < 1e-11, round(float(abs(o.hosidf("y", 1))), 4)  # the period-2T orbit
     (True, True, 0.793)
     """
     w = _params.check_positive_scalar("omega", omega)
