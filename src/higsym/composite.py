@@ -22,6 +22,8 @@ import numpy as np
 from . import _params
 from .element import ElementBase, Sector, check_element
 from .periodic import FilteredPeriodicMap
+from .timedomain import _kernels as K
+from .timedomain.blocks import C_GAIN, C_H, C_WEIGHT, Block, drive
 from .timedomain.filters import StreamingLowPass
 
 
@@ -126,6 +128,38 @@ class CompositeRunner:
             w += self.gain * v
         self.j += 1
         return w
+
+    def _block(self) -> Block | None:
+        """The runner laid out for the fused sample loop, or ``None`` when a part has no compiled form."""
+        b = Block.of_core(self.core)
+        if b is None:
+            return None
+        b.cp[C_WEIGHT], b.cp[C_GAIN], b.cp[C_H] = self.weight, self.gain, self.h
+        b.count_samples(self)
+        for name, impulse in (("after", self.after_impulse), ("parallel", self.parallel_impulse)):
+            stream = getattr(self, name)
+            if stream is not None and not b.set_filter(name, stream, impulse):
+                return None
+        return b
+
+    def run_loop(self, feed) -> int | None:
+        """The whole sample loop of ``feed`` (:class:`~higsym.timedomain.blocks.LoopFeed`) in one compiled call
+        (:func:`higsym.timedomain.blocks.drive`), the same samples as :meth:`step` in a loop; ``None`` (nothing
+        done) when numba is missing or the core has no compiled form (a core of your own).
+
+        Examples
+        --------
+        >>> from higsym import GeneralizedHIGS
+        >>> from higsym.timedomain.blocks import LoopFeed
+        >>> v = np.sin(np.arange(500) * 0.02)
+        >>> a, b = (GeneralizedHIGS(0.5).runner(0.01, 500) for _ in range(2))
+        >>> feed = LoopFeed.open_loop(v)
+        >>> a.run_loop(feed), bool(np.array_equal(feed.w, [b.step(x) for x in v]))
+        (500, True)
+        """
+        if not K.ENABLED or self._block() is None:
+            return None
+        return drive(self._block, feed, first=self if self.j == 0 else None)
 
     def state(self) -> dict:
         """The core's state and the order-1 filters' outputs (``"after"``, ``"parallel"``)."""

@@ -58,6 +58,7 @@ from .element import check_element
 from .frd import ModelNeeded, check_frd, is_frd, refuse_time_domain, winding_number
 from .linear import LinearElement, as_state_space, control, describe, evaluate, evaluate_with_error, is_linear_part
 from .response import frequency_response
+from .timedomain.blocks import LoopFeed
 from .timedomain.memory import MEMORIES
 
 try:  # the linear loop's recurrence compiled (higsym[fast]); numpy otherwise
@@ -498,6 +499,20 @@ def _discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.
     return E[:n, :n], E[:n, n:n + m], E[:n, n + m:] * h
 
 
+
+
+#: rows per product in :func:`_rows_matmul`
+_ROWS = 1024
+
+
+def _rows_matmul(a: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``a @ B`` for a long, narrow ``a``, in blocks of :data:`_ROWS` rows: the same numbers as one product (each
+    row's sums are BLAS's either way), without the threads BLAS starts for the whole array, which on this
+    kind of product spin for 5-10 times the arithmetic's CPU time."""
+    out = np.empty((a.shape[0], B.shape[1]))
+    for i in range(0, a.shape[0], _ROWS):
+        np.matmul(a[i:i + _ROWS], B, out=out[i:i + _ROWS])
+    return out
 
 
 def _linear_states_python(Phi: np.ndarray, x0: np.ndarray, U: np.ndarray) -> np.ndarray:
@@ -965,17 +980,17 @@ class Loop:
             impulse = self.k_d * (sig["r"][0] - sig["noise"][0])
             x = x + self.B[:, IN["rdot"]] * sig["r"][0] + self.B[:, IN["noisedot"]] * sig["noise"][0]
         # what the known signals contribute, for every sample at once (w enters below)
-        known_z = inputs @ Dz.T
-        known_x = inputs @ Gam.T + slopes @ Lam.T
+        known_z = _rows_matmul(inputs, Dz.T)
+        known_x = _rows_matmul(inputs, Gam.T) + _rows_matmul(slopes, Lam.T)
         mode = np.ones(N, dtype=np.int8)
         if self.is_linear:
             X = linear_states(Phi, x, known_x, compiled)
-            out = X @ Cz.T + known_z
+            out = _rows_matmul(X, Cz.T) + known_z
             state = {}
         else:
             X, w, mode, state = self._run_element(t, x, h, N, Phi, Gam, Lam, known_z, known_x, variant, memory, hold,
                                                   impulse, element_state, compiled)
-            out = X @ Cz.T + known_z + np.outer(w, Dz[:, IN["w"]])
+            out = _rows_matmul(X, Cz.T) + known_z + np.outer(w, Dz[:, IN["w"]])
         xf = X[-1].copy() if N else x
         y, u = out[:, o["y"]], out[:, o["u"]]
         verdict = judge_record(t, {"y": y, "u": u}, sig, period)
@@ -1000,6 +1015,19 @@ class Loop:
         mode = np.empty(N, dtype=np.int8)
         step, finite = runner.step, math.isfinite
         v = float(c_v @ x) + z_v[0]
+        fused = getattr(runner, "run_loop", None) if compiled and _advance_compiled is not None else None
+        if fused is None and compiled and _advance_compiled is not None:  # higsym.model.HIGSRunner: its Stepper's
+            fused = getattr(getattr(runner, "stepper", None), "run_loop", None)
+            fused = fused if fused is not None and getattr(runner, "step", None) == runner.stepper.step else None
+        if fused is not None:  # the whole sample loop in one compiled call (docs/your_own_element.md)
+            feed = LoopFeed(Phi, X, KX, g_w, l_w, c_v, z_v, w, mode, v)
+            done = fused(feed)
+            if done is not None:
+                if done < N or (N and not finite(w[N - 1])):
+                    j = done - 1
+                    _params.finite_output(self.element, float(w[j]), float(t[j]),
+                                          float(c_v @ X[j]) + z_v[j] if j else v)
+                return X, w, mode, runner.state()
         w_prev = 0.0
         for j in range(N):
             wj = step(v)

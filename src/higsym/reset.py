@@ -40,6 +40,9 @@ from . import _params
 from ._mp import broadcast, guarded, rounded
 from .element import ElementBase, Sector
 from .periodic import SimulatedPeriodicMap
+from .timedomain import _kernels
+from .timedomain import blocks as B
+from .timedomain.simulator import SimulatedHarmonics, Simulation
 
 
 def generated_kernels():
@@ -144,6 +147,38 @@ class ResetRunner:
     def state(self) -> dict:
         """``{"x": x}``, the state after the last sample."""
         return {"x": self.x}
+
+    def kernel_core(self, block) -> bool:
+        """Lay the runner out as the core of a fused sample loop (:class:`higsym.timedomain.blocks.Block`)."""
+        s = np.zeros(B.NR)
+        s[B.R_WR], s[B.R_GAMMA], s[B.R_K], s[B.R_H] = self.omega_r, self.gamma_r, self.k, self.h
+        s[B.R_EZ], s[B.R_P], s[B.R_G] = self._full
+        s[B.R_X], s[B.R_RESETS] = self.x, self.resets
+        if self.v is not None:
+            s[B.R_V], s[B.R_HAS_V] = self.v, 1.0
+        return block.set_reset(self, s)
+
+    def load_slots(self, s: np.ndarray) -> None:
+        """The state back from a fused sample loop's slots (:meth:`kernel_core`)."""
+        self.x, self.resets = float(s[B.R_X]), int(s[B.R_RESETS])
+        self.v = float(s[B.R_V]) if s[B.R_HAS_V] else None
+        self.jumps = [(float(s[B.R_THETA]), float(s[B.R_SIZE]))] if s[B.R_JUMPED] else []
+
+    def run_loop(self, feed) -> int | None:
+        """The whole sample loop of ``feed`` (:class:`~higsym.timedomain.blocks.LoopFeed`) in one compiled call,
+        the same samples and resets as :meth:`step` in a loop; ``None`` (nothing done) without numba.
+
+        Examples
+        --------
+        >>> from higsym.timedomain.blocks import LoopFeed
+        >>> feed = LoopFeed.open_loop(np.array([1.0, 1.0, -1.0]))
+        >>> r = ResetRunner(0.0, 0.0, 1.0, 0.5)
+        >>> r.run_loop(feed), feed.w.tolist(), r.jumps
+        (3, [0.0, 0.5, -0.125], [(0.5, -0.625)])
+        """
+        if not _kernels.ENABLED:
+            return None
+        return B.drive(lambda: B.Block.of_core(self), feed)
 
 
 class ResetPeriodicMap(SimulatedPeriodicMap):
@@ -305,6 +340,48 @@ class ResetPeriodicMap(SimulatedPeriodicMap):
         """``{"x": the state}`` at sample ``index`` of the orbit for ``V``."""
         self(np.asarray(V, dtype=complex))
         return {"x": float(self.last["w"][index] / self.gain)}
+
+
+class CompiledSteadyState(SimulatedPeriodicMap):
+    """:class:`~higsym.periodic.SimulatedPeriodicMap` whose :meth:`steady_state` runs each period of the reset
+    runner in one compiled call (:meth:`ResetRunner.run_loop`): the same rule (periods until two agree to
+    ``1e-13`` of the output, at most ``max_periods``), the same samples, modes and jumps, bit for bit.
+
+    Examples
+    --------
+    >>> pm = CompiledSteadyState(GFORE(1.0, 0.5), 1.0, 64, "paper")
+    >>> v = np.sin(np.arange(64) * (2 * np.pi / 64))
+    >>> w, mode, jumps = pm.steady_state(v)
+    >>> ref = SimulatedPeriodicMap(GFORE(1.0, 0.5), 1.0, 64, "paper").steady_state(v)
+    >>> bool(np.array_equal(w, ref[0])), jumps == ref[2]
+    (True, True)
+    """
+
+    def steady_state(self, v: np.ndarray, upto: int | None = None):
+        """``(w, mode, jumps)`` of the periodic steady state for the samples ``v`` of one period
+        (:meth:`higsym.periodic.SimulatedPeriodicMap.steady_state`); ``upto`` as there."""
+        if upto is not None or not _kernels.ENABLED:
+            return super().steady_state(v, upto)
+        M, h = self.M, self.T / self.M
+        runner = self.element.runner(h, self.max_periods * M + 1, variant=self.variant)
+        v = np.ascontiguousarray(v, dtype=float)
+        w_prev = None
+        scale = max(float(np.max(np.abs(v))), 1e-300)
+        for p in range(self.max_periods):
+            feed = B.LoopFeed.open_loop(v, jumps=True)
+            done = runner.run_loop(feed)
+            w = feed.w
+            if done < M or not math.isfinite(w[M - 1]):
+                j = done - 1
+                _params.finite_output(self.element, float(w[j]), (p * M + j) * h, float(v[j]))
+            at = np.flatnonzero(feed.jump_theta >= 0)
+            jumps = [(int(j), float(feed.jump_theta[j]), float(feed.jump_size[j])) for j in at]
+            if w_prev is not None:
+                self.steady_state_change = float(np.max(np.abs(w - w_prev)) / max(float(np.max(np.abs(w))), scale))
+                if self.steady_state_change <= 1e-13:
+                    break
+            w_prev = w
+        return w, feed.mode, jumps
 
 
 class ResetElement(ElementBase):
@@ -485,6 +562,33 @@ class ResetElement(ElementBase):
         x = float((state or {}).get("x", 0.0)) + float(impulse)
         return ResetRunner(omega_r, gamma_r, k, h, x)
 
+    def simulated_harmonics(self, omega: float, n_max: int, samples: int = 4096, variant: str = "paper",
+                            e_hat: float = 1.0):
+        """``N_n``, ``n = 1..n_max``, from the FFT of the simulated periodic steady state for ``e_hat*sin(omega*t)``
+        (route 3): :meth:`higsym.element.ElementBase.simulated_harmonics` with each period of the runner in one
+        compiled call (:class:`CompiledSteadyState`, the same numbers).
+
+        Examples
+        --------
+        >>> from higsym.element import ElementBase
+        >>> s = GFORE(1.0, 0.5).simulated_harmonics(1.0, 3, samples=512)
+        >>> bool(np.array_equal(s.N, ElementBase.simulated_harmonics(GFORE(1.0, 0.5), 1.0, 3, samples=512).N))
+        True
+        >>> bool(abs(s.N[0] - GFORE(1.0, 0.5).describing_function(1.0)) < 1e-4)   # second order in the step
+        True
+        """
+        w = _params.check_positive_scalar("omega", omega)
+        eh = _params.check_positive_scalar("e_hat", e_hat)
+        samples = _params.check_integer("samples", samples, 8)
+        _params.check_integer("n_max", n_max, 1, samples // 2, high_open=True)
+        t = np.arange(samples) * (2 * math.pi / w / samples)
+        pm = CompiledSteadyState(self, w, samples, variant, self.settle_periods)
+        u, mode, jumps = pm.steady_state(eh * np.sin(w * t))
+        n = np.arange(1, n_max + 1)
+        sim = Simulation(t=t, e=eh * np.sin(w * t), u=u, mode=mode, method="periodic", variant=variant)
+        return SimulatedHarmonics(n=n, N=2j * pm.spectrum(u, jumps)[n] / eh,
+                                  steady_state_change=pm.steady_state_change, simulation=sim)
+
     def periodic(self, omega: float, samples: int, variant: str = "paper") -> ResetPeriodicMap:
         """The exact periodic map (:class:`ResetPeriodicMap`): closed-form harmonics, no simulation."""
         return ResetPeriodicMap(self, omega, samples, variant)
@@ -590,5 +694,5 @@ class GFORE(ResetElement):
         self._given = (omega_r, gamma_r, k)
 
 
-__all__ = ["CleggIntegrator", "FORE", "GFORE", "ResetElement", "ResetPeriodicMap", "ResetRunner", "check_reset_ratio",
-           "generated_kernels"]
+__all__ = ["CleggIntegrator", "CompiledSteadyState", "FORE", "GFORE", "ResetElement", "ResetPeriodicMap", "ResetRunner",
+           "check_reset_ratio", "generated_kernels"]

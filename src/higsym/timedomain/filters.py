@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from .._params import check_causal, check_fraction, check_positive_scalar
-from .memory import make_memory
+from . import blocks
+from .memory import FullMemory, make_memory
 from .operators import fft_convolve, hat_weights, product_weights
 
 
@@ -91,6 +92,32 @@ class StreamingLowPass:
             self.y = self._E * self.y + self._a * self.x + self._b * x
         self.started, self.x = True, x
         return self.y
+
+    def kernel_filter(self):
+        """``(code, array)`` for a fused sample loop (:mod:`higsym.timedomain.blocks`): the order-1 state as a
+        fresh array (written back by :meth:`load_kernel_filter`), a compiled memory's own buffer, or
+        ``(None, None)`` for a memory with its Python push.
+
+        Examples
+        --------
+        >>> StreamingLowPass(1.0, 2.0, 0.01, 10).kernel_filter()[0] == blocks.FILTER_ORDER1
+        True
+        """
+        if self.order == 0:
+            return blocks.FILTER_IDENTITY, np.zeros(1)
+        if self.memory is None:
+            f = np.zeros(blocks.NF)
+            f[blocks.F_Y], f[blocks.F_X], f[blocks.F_STARTED] = self.y, self.x, float(self.started)
+            f[blocks.F_E], f[blocks.F_A], f[blocks.F_B] = self._E, self._a, self._b
+            return blocks.FILTER_ORDER1, f
+        if not self.memory.compiled:
+            return None, None
+        kind = blocks.FILTER_FULL if isinstance(self.memory, FullMemory) else blocks.FILTER_COMPRESSED
+        return kind, self.memory._buf
+
+    def load_kernel_filter(self, f: np.ndarray) -> None:
+        """The order-1 state back from a fused sample loop's array (:meth:`kernel_filter`)."""
+        self.y, self.x, self.started = float(f[blocks.F_Y]), float(f[blocks.F_X]), bool(f[blocks.F_STARTED])
 
 
 __all__ = ["fractional_low_pass", "StreamingLowPass"]

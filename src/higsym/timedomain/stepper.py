@@ -26,6 +26,7 @@ from .._params import (
     check_variant,
 )
 from . import _kernels as K
+from .blocks import Block, drive
 from .events import (
     INTEGRATOR,
     Interval,
@@ -263,13 +264,35 @@ class _CompiledStepper(Stepper):
             return self._incomplete(e)
         return u
 
+    def kernel_core(self, block) -> bool:
+        """Lay the stepper out as the core of a fused sample loop (:class:`higsym.timedomain.blocks.Block`)."""
+        return block.set_stepper(self)
+
+    def run_loop(self, feed) -> int:
+        """The whole sample loop of ``feed`` (a :class:`~higsym.timedomain.blocks.LoopFeed`) in one compiled call
+        (:func:`higsym.timedomain.blocks.drive`): the same samples, modes and events as :meth:`step` in a loop.
+
+        Examples
+        --------
+        >>> from higsym import HIGS
+        >>> from higsym.timedomain.blocks import LoopFeed
+        >>> feed = LoopFeed.open_loop(np.sin(0.01 * np.arange(1000)))
+        >>> st = Stepper(HIGS(), h=1e-2, steps=1000)
+        >>> st.run_loop(feed), bool(abs(feed.w[-1] - st.u) == 0)
+        (1000, True)
+        """
+        return drive(lambda: Block.of_core(self), feed, first=None if self._started else self, element=self._element)
+
+    def _grow_events(self) -> None:
+        n = int(self._ist[K.I_NEV])
+        self._ev_t = np.concatenate([self._ev_t[:n], np.empty(n + 256)])
+        self._ev_m = np.concatenate([self._ev_m[:n], np.empty(n + 256, dtype=np.int64)])
+
     def _incomplete(self, e: float) -> float:
         status = int(self._ist[K.I_STAT])
         self._ist[K.I_STAT] = K.OK
         if status == K.NEED_ROOM:
-            n = int(self._ist[K.I_NEV])
-            self._ev_t = np.concatenate([self._ev_t[:n], np.empty(n + 256)])
-            self._ev_m = np.concatenate([self._ev_m[:n], np.empty(n + 256, dtype=np.int64)])
+            self._grow_events()
             return self.step(e)
         if status == K.MEMORY_FULL:
             raise ValueError(f"the memory was sized for steps={self.memory.steps} samples; give a larger steps")
