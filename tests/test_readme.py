@@ -134,9 +134,9 @@ def test_every_shell_command_runs_as_written_from_a_temporary_folder(source, com
     before = set(os.listdir(ROOT))
     env = dict(os.environ, MPLBACKEND="Agg")
     for argv, cwd in _plan(command):
-        if cwd is None and tuple(argv) in _RAN:
+        if (tuple(argv), cwd) in _RAN:
             continue  # the same command in README.md and docs/index.md: run once
-        _RAN.add(tuple(argv)) if cwd is None else None
+        _RAN.add((tuple(argv), cwd))
         proc = subprocess.run(argv, cwd=cwd or tmp_path, capture_output=True, text=True, env=env, timeout=900)
         assert proc.returncode == 0, f"{source}: {shlex.join(argv)} exited {proc.returncode}:\n{proc.stderr[-2000:]}"
     assert set(os.listdir(ROOT)) <= before, f"{command} wrote {sorted(set(os.listdir(ROOT)) - before)} into the repo"

@@ -122,21 +122,30 @@ def test_an_interrupted_run_is_recognised_finished_with_resume_and_user_files_ar
     import os
 
     from higsym import reproduce
-    from higsym._io import TEMP_MARK
+    from higsym._io import TEMP_MARK, atomic_write
 
     target = tmp_path / "run"
-    real = reproduce._save_figure
+
+    def light(fig, folder, step, stem):
+        # this test is about the folder: each figure's files written through the folder as reproduce writes
+        # them, without rendering PNG and PDF three times over (the fixture's run renders them)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+        for ext in ("png", "pdf"):
+            atomic_write(folder.path(step, f"{stem}.{ext}"), ext.encode())
+        return [f"{stem}.png", f"{stem}.pdf"]
 
     def interrupted(fig, folder, step, stem):
         if stem == "fig_single":
             raise KeyboardInterrupt  # as if the user pressed Ctrl-C in the figures step
-        return real(fig, folder, step, stem)
+        return light(fig, folder, step, stem)
 
     # the results come from the cache the fixture's run filled: this test is about the folder
     monkeypatch.setattr(reproduce, "_save_figure", interrupted)
     with pytest.raises(KeyboardInterrupt):
         reproduce.main(target, **FAST)
-    monkeypatch.setattr(reproduce, "_save_figure", real)
+    monkeypatch.setattr(reproduce, "_save_figure", light)
     manifest = json.loads((target / "manifest.json").read_text())
     listed = {n for e in manifest["steps"].values() for n in e["files"]}
     present = {p.name for p in target.iterdir()} - {"manifest.json"}
