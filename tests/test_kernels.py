@@ -166,3 +166,144 @@ def test_compiled_far_moments_are_the_python_ones_and_the_integrals(nu):
             g = [mpmath.quad(lambda s: s**j * (mpmath.mpf(h) * (kk + s)) ** (nu - 1), [0, 1]) * h / mpmath.gamma(nu)
                  for j in (0, 1)]
             assert abs(a - float(g[0])) <= 1e-14 * a and abs(b - float(g[1])) <= 1e-14 * b
+
+
+# --- the fused sample loop (timedomain/blocks.py) against the per-sample loop ---------------------------------------
+
+def _per_sample(monkeypatch):
+    """Hide every runner's run_loop: the loop then steps the runner in Python (its compiled steps)."""
+    from higsym.composite import CompositeRunner
+    from higsym.reset import ResetRunner
+    from higsym.timedomain.stepper import _CompiledStepper
+
+    for cls in (CompositeRunner, ResetRunner, _CompiledStepper):
+        monkeypatch.setattr(cls, "run_loop", None)
+
+
+def _both(monkeypatch, loop, t, **options):
+    fused = loop.simulate(t, **options)
+    with monkeypatch.context() as m:
+        _per_sample(m)
+        stepped = loop.simulate(t, **options)
+    return fused, stepped
+
+
+def _identical(a, b):
+    """The fused loop is the per-sample loop bit for bit: outputs, modes, final states."""
+    for name in ("y", "u", "w", "e", "v"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert np.array_equal(a.mode, b.mode)
+    assert np.array_equal(a.final_state[0], b.final_state[0]) and a.final_state[1] == b.final_state[1]
+
+
+@pytest.mark.parametrize("alpha", [0.0, 0.5, 1.0])
+@pytest.mark.parametrize("variant", ["paper", "projection"])
+@pytest.mark.parametrize("memory", ["full", "compressed"])
+@pytest.mark.parametrize("omega_f", [None, 10 * 1.8 * 200 * np.pi])
+def test_fused_pid_loop_is_the_per_sample_loop(alpha, variant, memory, omega_f, monkeypatch):
+    """The paper's PID loop (a Composite: the generalized HIGS, its fractional filter, both memories), the ideal
+    PD's impulse into the stepper or the proper PD's ramp, both holds."""
+    from higsym.loop import pid_loop
+
+    t = np.arange(4001) * 2e-6
+    for hold in ("zoh", "linear"):
+        _identical(*_both(monkeypatch, pid_loop(alpha, omega_f=omega_f), t, r=1.0, variant=variant, memory=memory,
+                          hold=hold))
+
+
+@pytest.mark.parametrize("element", ["FractionalHIGS", "ParallelHIGS", "Clegg", "GFORE", "CgLp"])
+def test_fused_loop_for_each_runner_kind(element, monkeypatch):
+    """The bare FractionalHIGS (its Stepper, through HIGSRunner), architecture b (an order-1 filter beside the core,
+    the PD's impulse into it), the reset runners, and a runner without run_loop (the CgLp's lead: stepped in
+    Python either way)."""
+    import control as ct
+
+    from higsym import ParallelHIGS
+    from higsym.cglp import higs_cglp
+    from higsym.loop import Loop
+    from higsym.reset import GFORE, CleggIntegrator
+
+    s = ct.tf("s")
+    make = {"FractionalHIGS": lambda: FractionalHIGS(0.6, 2.0, 1.5), "ParallelHIGS": lambda: ParallelHIGS(0.5),
+            "Clegg": lambda: CleggIntegrator(2.0), "GFORE": lambda: GFORE(1.0, -0.5, 2.0),
+            "CgLp": lambda: higs_cglp(0.7, 1.0)}[element]
+    loop = Loop(1 / (s * (s + 1)), make(), pre=1 + s / 3, post=3.0, parallel=0.5)
+    t = np.arange(6001) * 2e-3
+    for source in ("r", "d"):
+        signals = {source: 0.7 + np.sin(2.0 * t)}
+        for variant in ("paper", "projection"):
+            _identical(*_both(monkeypatch, loop, t, variant=variant, **signals))
+
+
+def test_fused_open_loop_runs_and_event_growth(monkeypatch):
+    """run_loop on an open-loop feed equals step in a loop, also past the stepper's first 256 events (the record
+    grown and the block resumed) and across a Python step before and after a block."""
+    from higsym import GeneralizedHIGS
+    from higsym.timedomain.blocks import LoopFeed
+
+    v = np.sin(np.arange(20000) * 0.05) + 0.1 * np.sin(np.arange(20000) * 0.71)
+    a, b = (GeneralizedHIGS(0.6).runner(1e-2, v.size, variant="projection") for _ in range(2))
+    ref = np.array([b.step(x) for x in v])
+    first = a.step(v[0])
+    feed = LoopFeed.open_loop(v[1:15000])
+    assert a.run_loop(feed) == 14999
+    rest = [a.step(x) for x in v[15000:]]
+    assert np.array_equal(np.concatenate([[first], feed.w, rest]), ref)
+    assert len(a.core.stepper.events) > 300 and a.core.stepper.events == b.core.stepper.events
+    assert a.state() == b.state() and a.j == b.j
+
+
+def test_fused_loop_errors_are_the_python_ones(monkeypatch):
+    """A memory sized too small and a non-finite output raise as the per-sample loop does."""
+    import control as ct
+
+    from higsym import GeneralizedHIGS
+    from higsym.loop import Loop
+    from higsym.timedomain.blocks import LoopFeed
+
+    r = GeneralizedHIGS(0.5).runner(1e-2, 50, memory="full")
+    with pytest.raises(ValueError, match="sized for"):
+        r.run_loop(LoopFeed.open_loop(np.ones(80)))
+    s = ct.tf("s")
+    for fused in (True, False):
+        with monkeypatch.context() as m:
+            if not fused:
+                _per_sample(m)
+            loop = Loop(1 / (s - 50), FractionalHIGS(1.0, 1e300, 1e300), pre=1e300)
+            with pytest.raises(FloatingPointError, match=r"FractionalHIGS\(alpha=1.*non-finite output at t = "):
+                loop.simulate(np.arange(2000) * 1e-3, r=1.0)
+
+
+def test_without_numba_the_loop_steps_in_python(monkeypatch):
+    """With the compiled kernels switched off (as without numba) every runner declines run_loop, and
+    ``compiled=False`` never asks for it: the Python path, within rounding of the fused one."""
+    from higsym.loop import pid_loop
+    from higsym.timedomain import blocks
+
+    t = np.arange(3001) * 2e-6
+    fused = pid_loop(0.5).simulate(t, r=1.0)
+    monkeypatch.setattr(blocks, "drive", lambda *a, **k: pytest.fail("the fused loop ran"))
+    slow = pid_loop(0.5).simulate(t, r=1.0, compiled=False)
+    assert np.max(np.abs(fused.y - slow.y)) <= 1e-12 * np.max(np.abs(slow.y)) and np.array_equal(fused.mode, slow.mode)
+    monkeypatch.setattr(_kernels, "ENABLED", False)
+    r = pid_loop(0.5).element.runner(2e-6, 10)
+    assert r.run_loop(blocks.LoopFeed.open_loop(np.ones(10))) is None
+
+
+@pytest.mark.parametrize("row", range(9))
+def test_compiled_reset_steady_state_is_the_simulated_one(row):
+    """The reset elements' periodic steady state, a compiled period at a time: the generic map's samples, modes,
+    jumps and convergence record, bit for bit, on the verification grid's points (fewer samples)."""
+    from higsym.periodic import SimulatedPeriodicMap
+    from higsym.reset import CompiledSteadyState
+    from higsym.verification import RESET_GRID, reset_element
+
+    omega_r, gamma_r, k, omega, _ = RESET_GRID[row]
+    el = reset_element(omega_r, gamma_r, k)
+    a, b = (cls(el, float(omega), 256, "paper", el.settle_periods)
+            for cls in (CompiledSteadyState, SimulatedPeriodicMap))
+    v = np.sin(np.arange(256) * (2 * np.pi / 256))
+    (wa, ma, ja), (wb, mb, jb) = a.steady_state(v), b.steady_state(v)
+    assert np.array_equal(wa, wb) and np.array_equal(ma, mb) and ja == jb
+    assert a.steady_state_change == b.steady_state_change or (np.isnan(a.steady_state_change)
+                                                             and np.isnan(b.steady_state_change))

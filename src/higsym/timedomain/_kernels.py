@@ -696,6 +696,13 @@ def stepper_step(e, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r):
     Returns the output; NaN with ``ist[I_STAT]`` set when the step did not complete (a full
     memory, no room for events: nothing changed) or produced a non-finite value.
     """
+    return stepper_step_into(e, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r, np.empty((3, 3)), np.empty(NIV))
+
+
+@_jit
+def stepper_step_into(e, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r, terms, iv):
+    """:func:`stepper_step` with its scratch arrays given (``terms`` 3 x 3, ``iv`` of :data:`NIV`), so that a
+    loop of steps allocates them once (:func:`higsym.timedomain.blocks.run_block`)."""
     n = ist[I_NEV]
     if n + _ROOM > ev_t.size:
         ist[I_STAT] = NEED_ROOM
@@ -737,7 +744,6 @@ def stepper_step(e, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r):
         else:
             graze = 0.0
         J0, J1, r0, r1 = fs[S_J], J, r_prev, r
-        terms = np.zeros((3, 3))
         nt = 0
         if 0 < alpha < 1:  # the kink (and the step at t0) in closed form
             kink = slope - fs[S_SLOPE]
@@ -760,7 +766,6 @@ def stepper_step(e, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r):
         if fs[S_C]:
             terms[nt, 0], terms[nt, 1], terms[nt, 2] = fs[S_C], alpha - 1, start
             nt += 1
-        iv = np.empty(NIV)
         set_interval(iv, terms, nt, h, e_old, e, slope, slope, J0, J1, r0, r1, graze)
         mode = ist[I_MODE]
         if j == 0:  # the state at t0+ (an impulse's kick first)

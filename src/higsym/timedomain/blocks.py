@@ -228,10 +228,11 @@ def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, Phi, X, 
     N = w.size
     weight, gain, h = cp[C_WEIGHT], cp[C_GAIN], cp[C_H]
     record = jt.size == N
+    terms, iv = np.empty((3, 3)), np.empty(K.NIV)  # the stepper's scratch, once for the block
     for j in range(j0, N):
         # the core
         if core == CORE_HIGS:
-            u = K.stepper_step(v, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r)
+            u = K.stepper_step_into(v, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r, terms, iv)
             if u != u:
                 status = ist[K.I_STAT]
                 if status != K.OK:
