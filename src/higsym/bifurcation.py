@@ -1080,36 +1080,50 @@ class _RecordedPeriodMap(_CompressedPeriodMap):
 class OnOrbitCheck:
     """:func:`check_on_orbit`: the orbit against the loop's sampled recurrence started on it.
 
-    ``n``: harmonics compared (``0`` is the mean); ``raw[i]``, ``extrapolated[i]``:
-    ``|S_n(recurrence) - S_n(orbit)|/|S_1|`` at the finest step and Richardson-extrapolated in the
-    step (observed order ``step_order``); ``deviation[p]``: ``max_n |S_n(period p) - S_n(orbit)|/|S_1|``
-    per period at the finest step; ``change[p]``: the period-to-period change of ``S_1``, relative;
-    ``approach``: its ratio per period over the last half (the leading multiplier's magnitude).
+    ``n``: the harmonics compared (``0`` is the mean ``S_0``); every difference is ``|S_n(recurrence) -
+    S_n(orbit)|/|S_1|`` over the last of ``periods`` periods: ``raw`` at the finest step and the first
+    history, ``step_extrapolated`` after Richardson's extrapolation in the step (observed order
+    ``step_order``), ``extrapolated`` after the history's extrapolation too (below). The memory is
+    brought onto the orbit by ``history`` periods of the orbit's input from a zero crossing; the
+    history before is missing, and its effect decays algebraically in the history's length ``H``
+    (as ``H**(alpha - 1)`` when the element's input has a mean, ``H**(alpha - 2)`` otherwise):
+    ``history_exponent`` is the decay observed from ``H, 2H, 4H`` (at the coarsest step), whose
+    geometric extrapolation ``H -> inf`` is added to the step-extrapolated value. ``deviation[p]``:
+    ``max_n`` of the difference in period ``p`` (finest step); ``change[p]``: the period-to-period change
+    of ``S_1``; ``approach``: its median ratio per period over the last half.
 
     Examples
     --------
-    >>> OnOrbitCheck(np.arange(2), (100,), 4, np.zeros(2), np.zeros(2), 2.0, np.zeros(4), np.zeros(3), 0.5, 1.0).n
-    array([0, 1])
+    >>> z = np.zeros(2)
+    >>> c = OnOrbitCheck(np.arange(2), (100,), (4,), 4, z, z, z, 2.0, 0.3, np.zeros(4), np.zeros(3), 0.5, 1.0)
+    >>> c.n.tolist()
+    [0, 1]
     """
 
     n: np.ndarray
     steps_per_period: tuple
+    histories: tuple
     periods: int
     raw: np.ndarray
+    step_extrapolated: np.ndarray
     extrapolated: np.ndarray
     step_order: float
+    history_exponent: float
     deviation: np.ndarray = field(repr=False)
     change: np.ndarray = field(repr=False)
-    approach: float
-    seconds: float
+    approach: float = math.nan
+    seconds: float = 0.0
 
 
-def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 4000), periods: int = 40,
-                   history: int = 200, n_max: int = 6) -> OnOrbitCheck:
-    """Iterate the loop's sampled recurrence (the memory compressed, brought onto the orbit by ``history`` periods
-    of its input: :class:`~higsym.orbit._CompressedPeriodMap`) ``periods`` periods from the orbit's state at each
-    ``steps_per_period``, and compare the harmonics ``n = 0..n_max`` of the error over the last period with the
-    orbit's (:class:`OnOrbitCheck`). ``e`` is taken from the element's input ``v = pre*e`` harmonic by harmonic.
+def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 4000), history: int = 250,
+                   periods: int = 20, n_max: int = 6) -> OnOrbitCheck:
+    """Iterate the loop's sampled recurrence with the memory compressed (:class:`~higsym.orbit._CompressedPeriodMap`,
+    the route of :meth:`~higsym.orbit.PeriodicOrbit.stability`) ``periods`` periods from the orbit's state and
+    compare the harmonics ``n = 0..n_max`` of the error over the last period with the orbit's
+    (:class:`OnOrbitCheck`): at each ``steps_per_period`` with ``history`` periods of the orbit's input before,
+    and at the first of them with ``2*history`` and ``4*history`` too (the missing history's decay). ``e`` is
+    taken from the element's input, ``E_n = V_n/pre(j*n*omega)``. For elements without memory the history is
+    irrelevant (it is run all the same).
 
     Examples
     --------
@@ -1118,7 +1132,7 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 
     >>> from higsym.loop import Loop
     >>> s = ct.tf("s")
     >>> o = Loop(ct.tf([1], [1, 0.2, 1]), FractionalHIGS(0.5, 1, 1), pre=1 + 0.3 / s).periodic_orbit(0.3)
-    >>> c = check_on_orbit(o, steps_per_period=(100, 200), periods=4, history=20, n_max=3)
+    >>> c = check_on_orbit(o, steps_per_period=(100, 200), history=8, periods=4, n_max=3)
     >>> c.n.tolist(), bool(c.raw[1] < 1e-2)
     ([0, 1, 2, 3], True)
     """
@@ -1127,33 +1141,46 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 
     periods = _params.check_integer("periods", periods, 2)
     history = _params.check_integer("history", history, 4)
     n_max = _params.check_integer("n_max", n_max, 1, orbit.samples // 4)
+    steps = tuple(_params.check_integer("steps_per_period", M, 16) for M in steps_per_period)
+    if not steps:
+        raise ValueError("steps_per_period must hold at least one number of steps")
     t0 = time.perf_counter()
     w = orbit.omega
     ns = np.arange(n_max + 1)
     pre = np.array([complex(np.ravel(evaluate(orbit.loop.pre, np.array([1j * w * max(n, 1e-9)])))[0]) for n in ns])
     exact = orbit.harmonics["v"][ns] / pre
     S1 = abs(exact[1])
-    finals, dev, change = [], np.zeros(0), np.zeros(0)
-    for M in steps_per_period:
-        M = _params.check_integer("steps_per_period", M, 16)
-        pm = _RecordedPeriodMap(orbit, M, history)
-        s = int(round(orbit.t[orbit._integrator_midpoint()] / pm.h)) % M
-        Vp = pm.record(periods)[:, ns] * np.exp(-1j * ns * w * s * pm.h)  # the record starts at t_s = s*h
-        E = Vp / pre
-        finals.append(E[-1])
-        dev = np.max(np.abs(E - exact), axis=1) / S1
-        change = np.abs(np.diff(E[:, 1])) / S1
+
+    def run(M, H):
+        pm = _RecordedPeriodMap(orbit, M, H)
+        start = int(round(orbit.t[orbit._integrator_midpoint()] / pm.h)) % M
+        return pm.record(periods)[:, ns] * np.exp(-1j * ns * w * start * pm.h) / pre  # the record starts there
+
+    records = {M: run(M, history) for M in steps}
+    finals = [records[M][-1] for M in steps]
     order = 2.0
-    if len(finals) >= 3 and np.all(np.abs(finals[-1] - finals[-2]) > 0):
+    if len(finals) >= 3 and abs(finals[-1][1] - finals[-2][1]) > 0 and abs(finals[-2][1] - finals[-3][1]) > 0:
         order = float(np.log2(abs(finals[-2][1] - finals[-3][1]) / abs(finals[-1][1] - finals[-2][1])))
-    best = finals[-1]
+    stepped = finals[-1]
     if len(finals) >= 2:
-        best = finals[-1] + (finals[-1] - finals[-2]) / (2.0 ** min(max(order, 1.0), 4.0) - 1)
-    tail = change[change.size // 2:]
-    tail = tail[tail > 0]
-    approach = float(np.median(tail[1:] / tail[:-1])) if tail.size > 2 else math.nan
-    return OnOrbitCheck(n=ns, steps_per_period=tuple(steps_per_period), periods=periods,
-                        raw=np.abs(finals[-1] - exact) / S1, extrapolated=np.abs(best - exact) / S1, step_order=order,
+        stepped = finals[-1] + (finals[-1] - finals[-2]) / (2.0 ** min(max(order, 1.0), 4.0) - 1)
+    # the missing history: H, 2H, 4H at the coarsest step, extrapolated geometrically in H
+    E1, E2, E4 = finals[0], run(steps[0], 2 * history)[-1], run(steps[0], 4 * history)[-1]
+    d1, d2 = E2 - E1, E4 - E2
+    lead = int(np.argmax(np.abs(d1)))
+    ratio = float(np.real(d2[lead] / d1[lead])) if abs(d1[lead]) > 0 else 0.0
+    exponent = -math.log2(abs(ratio)) if 0 < abs(ratio) < 1 else math.nan
+    tail = d2 * ratio / (1 - ratio) if 0 < ratio < 1 else np.zeros_like(d2)
+    best = stepped + (E4 + tail - E1)
+    E = records[steps[-1]]
+    dev = np.max(np.abs(E - exact), axis=1) / S1
+    change = np.abs(np.diff(E[:, 1])) / S1
+    last = change[change.size // 2:]
+    last = last[last > 0]
+    approach = float(np.median(last[1:] / last[:-1])) if last.size > 2 else math.nan
+    return OnOrbitCheck(n=ns, steps_per_period=steps, histories=(history, 2 * history, 4 * history), periods=periods,
+                        raw=np.abs(finals[-1] - exact) / S1, step_extrapolated=np.abs(stepped - exact) / S1,
+                        extrapolated=np.abs(best - exact) / S1, step_order=order, history_exponent=exponent,
                         deviation=dev, change=change, approach=approach, seconds=time.perf_counter() - t0)
 
 
