@@ -46,8 +46,9 @@ def test_the_band_orbit_has_a_mean_and_even_harmonics_and_newton_converges_on_it
     # its mirror image -e(t + T/2) is the other orbit: the same odd harmonics, the even ones and the mean negated
     mirror = o.alternatives[0]["e"]
     assert np.allclose(mirror[1::2], o.harmonics["e"][1::2]) and np.allclose(mirror[0::2], -o.harmonics["e"][0::2])
-    # the loop's mean balance: the integrators take no mean, so the element's output has none
-    assert abs(o.harmonics["w"][0]) < 1e-12 * abs(o.harmonics["w"][1])
+    # the loop's mean balance: the integrators take no mean, so the element's output has none (its row of the
+    # residual is the mean of w, held to the tolerance relative to |V_1|)
+    assert abs(o.harmonics["w"][0]) <= 1e-12 * abs(o.harmonics["v"][1])
     assert abs(o.signals["e"].mean() - o.mean("e")) < 1e-12
 
 

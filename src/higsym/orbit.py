@@ -43,6 +43,9 @@ built from the open-loop ``N_n``.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import functools
 import math
 import time
 import warnings
@@ -50,7 +53,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.linalg import expm
+from scipy.linalg import expm, lu_factor, lu_solve
 
 from . import _params, sweeps
 from ._plotting import new_axes
@@ -70,6 +73,58 @@ MAX_ITERATIONS = 30
 COUPLING = 1e-4
 #: two orbits differ when their element-input harmonics differ by more than this, relative to ``|V_1|``
 DISTINCT = 1e-6
+
+
+#: the BLAS threads of the orbit solver's own process (``None``: as configured). Its dense algebra is of size
+#: 1000 at most, where the OpenBLAS threads' spinning costs more CPU time than they save (measured 5x on a loaded
+#: 2-core machine), and sweeps run one process per core anyway
+BLAS_THREADS: int | None = 1
+
+
+def _blas_libraries() -> list:
+    """The OpenBLAS libraries loaded into this process (numpy's and scipy's) that set their threads per calling
+    thread (``openblas_set_num_threads_local``); none where that cannot be found out (not Linux)."""
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = []
+        try:
+            with open("/proc/self/maps") as maps:
+                paths = sorted({line.split()[-1] for line in maps if "openblas" in line.lower() and "/" in line})
+            for path in paths:
+                lib = ctypes.CDLL(path)
+                setter = getattr(lib, "openblas_set_num_threads_local", None)
+                if setter is not None:
+                    setter.restype, setter.argtypes = ctypes.c_int, [ctypes.c_int]
+                    _BLAS.append(setter)
+        except OSError:
+            _BLAS = []
+    return _BLAS
+
+
+_BLAS = None
+
+
+def _with_blas_threads(function):
+    """``function`` run within :func:`_blas_threads`."""
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with _blas_threads():
+            return function(*args, **kwargs)
+    return wrapper
+
+
+@contextlib.contextmanager
+def _blas_threads(threads: int | None = None):
+    """Within the block, the calling thread's BLAS calls use ``threads`` threads (default :data:`BLAS_THREADS`;
+    ``None``: unchanged); the results are the same to rounding."""
+    threads = BLAS_THREADS if threads is None else threads
+    setters = _blas_libraries() if threads else []
+    before = [setter(int(threads)) for setter in setters]
+    try:
+        yield
+    finally:
+        for setter, value in zip(setters, before):
+            setter(value)
 
 
 class OrbitError(ValueError):
@@ -173,10 +228,78 @@ def _jacobian(element, lh: _LoopHarmonics, V: np.ndarray, block: np.ndarray):
 
 #: with a fallback to come, Newton gives up from the third step on when a step does not shrink the residual by this
 QUICK_RATIO = 0.3
+#: every start: Newton gives up when :data:`CONTRACTION_STEPS` steps together have not shrunk the residual by
+#: :data:`CONTRACTION` (a converging Newton shrinks it by orders of magnitude in three steps; the damped steps of a
+#: start outside the basin shrink it by a few per cent each), unless it is within 100 times the tolerance
+CONTRACTION, CONTRACTION_STEPS = 0.5, 3
+#: the work budget of one start: at most this many Jacobians (each with its factorization), the cost that grows
+#: with the number of switches and harmonics; ``budget=`` of :func:`periodic_orbit` selects another
+JACOBIANS = 12
+#: a step shrinking the residual by this reuses its Jacobian's factorization for the next (a chord step, kept
+#: when it shrinks the residual by :data:`CHORD_RATIO` too; otherwise the Jacobian is taken anew)
+CHORD_RATIO = 0.1
+
+
+#: Newton's linear systems above this size (real unknowns) are solved by GMRES, preconditioned by the exact
+#: solution on the harmonics where the loop gain ``|G_k|`` times the element's gain is at least
+#: :data:`PRECONDITION` (the rest of the system is close to the identity there); the dense factorization
+#: remains the fallback (where GMRES leaves more than ``1e-10`` of the right-hand side). The step's accuracy sets
+#: how fast Newton converges, not where: the tolerance on the residual decides the orbit
+DIRECT = 256
+PRECONDITION = 0.05
+
+
+class _LinearSolver:
+    """``solve(b)``: the solution of ``matrix @ x = b`` (``_real_system``'s ``[Re, Im]`` layout over ``nb``
+    harmonics), by GMRES (:data:`DIRECT`, :data:`PRECONDITION`) or, failing that or for small systems, by a
+    dense LU factorization. Raises ``ValueError`` for a singular matrix."""
+
+    def __init__(self, matrix: np.ndarray, strength: np.ndarray):
+        self.matrix, self.lu = matrix, None
+        nb = strength.size
+        self.low = None
+        if matrix.shape[0] > DIRECT:
+            m = max(int(np.flatnonzero(strength >= PRECONDITION)[-1]) + 1 if np.any(strength >= PRECONDITION)
+                    else 1, 1)
+            if m < 0.7 * nb:
+                self.low = np.concatenate([np.arange(m), nb + np.arange(m)])
+                self.low_lu = self._factor(matrix[np.ix_(self.low, self.low)])
+        if self.low is None:
+            self.lu = self._factor(matrix)
+
+    @staticmethod
+    def _factor(matrix):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)  # scipy's LinAlgWarning: (nearly) singular
+            try:
+                return lu_factor(matrix, check_finite=False)
+            except (RuntimeWarning, np.linalg.LinAlgError) as exc:
+                raise ValueError(f"singular Newton system: {exc}") from None
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        if self.low is not None:
+            from scipy.sparse.linalg import LinearOperator, gmres
+
+            low, low_lu, n = self.low, self.low_lu, b.size
+
+            def precondition(r):
+                y = np.array(r, dtype=float).ravel()
+                y[low] = lu_solve(low_lu, y[low], check_finite=False)
+                return y
+
+            x, info = gmres(self.matrix, b, M=LinearOperator((n, n), precondition, dtype=float), rtol=1e-12,
+                            atol=0.0, restart=80, maxiter=3)
+            bn = float(np.linalg.norm(b))
+            if info == 0 and np.all(np.isfinite(x)) and np.linalg.norm(self.matrix @ x - b) <= 1e-10 * bn:
+                return x
+            if self.lu is None:  # GMRES did not get there: the dense factorization, kept for the chord steps
+                self.lu = self._factor(self.matrix)
+        return lu_solve(self.lu, b, check_finite=False)
 
 
 def _newton(element, lh: _LoopHarmonics, V0: np.ndarray, tol: float, max_iterations: int,
-            lam: float = 1.0, quick: bool = False):
+            lam: float = 1.0, quick: bool = False, budget: int | None = None, chord: bool = True,
+            deadline: float | None = None, info: dict | None = None):
     """Newton on ``V - F + G_lam*W(V) = 0`` (``G_lam``: ``G`` with its harmonics above the first times
     ``lam``); ``(V, W, history, converged)``.
 
@@ -185,11 +308,20 @@ def _newton(element, lh: _LoopHarmonics, V0: np.ndarray, tol: float, max_iterati
     attenuates, are updated by substitution ``V_k = F_k - G_k*W_k`` in the same step. Steps are
     halved until the residual's 2-norm falls; where no halving helps (a mode stretch appears or
     vanishes next to ``V``, where the residual has a kink) the Jacobian is taken at up to three
-    random points nearby instead. ``quick`` (a fallback follows): give up as soon as the
-    convergence is visibly not quadratic (from the third step on, a step that shrinks the residual
-    by less than :data:`QUICK_RATIO`, unless the residual is already within 100 times ``tol``), with one
-    nearby Jacobian at most.
+    random points nearby instead. ``chord``: where the last step shrank the residual by
+    :data:`CHORD_RATIO`, the next first tries the same factorized Jacobian (a chord step: one map
+    evaluation and a triangular solve instead of a Jacobian and a factorization), kept when it
+    shrinks the residual by :data:`CHORD_RATIO` too; the root is the same (the tolerance decides
+    where Newton stops, not the steps). Gives up (``converged`` False) on evidence: when
+    :data:`CONTRACTION_STEPS` steps have not shrunk the residual by :data:`CONTRACTION` or six
+    steps by half (unless it is within 100 times ``tol``, where the decrease is rounding's), when
+    ``budget`` Jacobians (default :data:`JACOBIANS`) are spent, and, with ``quick`` (a fallback
+    follows), as soon as the convergence is visibly not quadratic (from the third step on, a step
+    that shrinks the residual by less than :data:`QUICK_RATIO`), with one nearby Jacobian at most,
+    and when ``time.process_time()`` passes ``deadline``. ``info`` (a dict), if given, receives the
+    reason Newton stopped (``info["reason"]``) and the Jacobians taken.
     """
+    info = {} if info is None else info
     o = lh.odd
     first = int(np.flatnonzero(o == 1)[0])
     G = lh.G.copy()
@@ -203,74 +335,125 @@ def _newton(element, lh: _LoopHarmonics, V0: np.ndarray, tol: float, max_iterati
     scale = max(abs(V0[first]), abs(lh.F[first]), 1e-300)
     if not lh.symmetric:
         V[0] = V[0].real
+    budget = JACOBIANS if budget is None else int(budget)
 
     def residual(Vfull):
         W = element(Vfull)
         return lh.C * (Vfull[o] - lh.F) + G * W[o], W
 
+    strength = np.abs(G[:nb]) * gain[:nb]
+
+    def direction(solver, R):
+        x = solver.solve(-np.concatenate([R[:nb].real, R[:nb].imag]))
+        return np.concatenate([x[:nb] + 1j * x[nb:], -R[nb:]])  # -R on the rest: V_k -> F_k - G_k*W_k
+
     R, W = residual(V)
     history = [float(np.max(np.abs(R)) / scale)]
     norm = float(np.linalg.norm(R))
     rng = np.random.default_rng(0)
+    factors, jacobians, chord_ok, at_V = None, 0, False, True  # at_V: the map's last evaluation is at V
     for _ in range(max_iterations):
+        info["jacobians"] = jacobians
         if history[-1] <= tol:
+            info["reason"] = "converged"
             return V, W, history, True
+        near = history[-1] <= 100 * tol  # next to the tolerance the decrease is rounding's (the map's noise)
         if len(history) > 6 and history[-1] > 0.5 * history[-6]:  # stalled: linear at best, give up
+            info["reason"] = "stalled (six steps shrank the residual by less than half)"
             return V, W, history, False
         # (not next to the tolerance, where the decrease is rounding's: the PID loop at alpha = 1, 57.28 rad/s,
         # stood at 1.6e-12 for a tolerance of 1e-12 and was given up; the stall test above still ends it)
-        if quick and len(history) >= 4 and history[-1] > QUICK_RATIO * history[-2] and history[-1] > 100 * tol:
+        if quick and len(history) >= 4 and history[-1] > QUICK_RATIO * history[-2] and not near:
+            info["reason"] = f"not quadratic (a step shrank the residual by less than {QUICK_RATIO})"
+            return V, W, history, False
+        if len(history) > CONTRACTION_STEPS and history[-1] > CONTRACTION * history[-1 - CONTRACTION_STEPS] \
+                and not near:
+            info["reason"] = (f"not contracting ({CONTRACTION_STEPS} steps shrank the residual by less than "
+                              f"{CONTRACTION})")
+            return V, W, history, False
+        if deadline is not None and time.process_time() > deadline:
+            info["reason"] = "the time budget is spent"
             return V, W, history, False
         step = None
-        # the residual is piecewise smooth: where a mode stretch appears or vanishes near V, a
-        # Jacobian from a point nearby (on the other piece) may give the descent the local one does not
-        for attempt in range(2 if quick else 4):
-            if attempt:
-                kick = np.zeros_like(V)
-                kick[o] = (rng.standard_normal(o.size) + 1j * rng.standard_normal(o.size)) * (1e-6 * scale * 10**attempt
-                                                                                              / np.sqrt(o.size))
-                if not lh.symmetric:
-                    kick[0] = kick[0].real
-                element(V + kick)
-            A, B = _jacobian(element, lh, V + kick if attempt else V, block)
-            Gb = G[:nb, None]
-            try:
-                x = np.linalg.solve(_real_system(Gb * A, Gb * B, lh.C[:nb], not lh.symmetric),
-                                    -np.concatenate([R[:nb].real, R[:nb].imag]))
-            except np.linalg.LinAlgError:
-                continue
-            trial_step = np.concatenate([x[:nb] + 1j * x[nb:], -R[nb:]])  # -R on the rest: V_k -> F_k - G_k*W_k
-            for _halving in range(10):
-                trial = V.copy()
-                trial[o] += trial_step
-                R_new, W_new = residual(trial)
-                if np.linalg.norm(R_new) < norm:
-                    step = trial_step
+        if chord and factors is not None and chord_ok:  # the last step contracted well: its factorization again
+            trial = V.copy()
+            trial[o] += direction(factors, R)
+            R_new, W_new = residual(trial)
+            at_V = False
+            if np.linalg.norm(R_new) < CHORD_RATIO * norm or (near and np.linalg.norm(R_new) < norm):
+                step = True
+        if step is None:
+            if jacobians >= budget:
+                element(V)
+                info["reason"] = f"the work budget ({budget} Jacobians) is spent"
+                return V, W, history, False
+            # the residual is piecewise smooth: where a mode stretch appears or vanishes near V, a
+            # Jacobian from a point nearby (on the other piece) may give the descent the local one does not
+            for attempt in range(2 if quick else 4):
+                if attempt:
+                    kick = np.zeros_like(V)
+                    kick[o] = (rng.standard_normal(o.size) + 1j * rng.standard_normal(o.size)) * (
+                        1e-6 * scale * 10**attempt / np.sqrt(o.size))
+                    if not lh.symmetric:
+                        kick[0] = kick[0].real
+                    element(V + kick)
+                elif not at_V:
+                    element(V)  # the map at V (a chord trial moved it)
+                    at_V = True
+                A, B = _jacobian(element, lh, V + kick if attempt else V, block)
+                jacobians += 1
+                Gb = G[:nb, None]
+                try:
+                    trial_factors = _LinearSolver(_real_system(Gb * A, Gb * B, lh.C[:nb], not lh.symmetric), strength)
+                    trial_step = direction(trial_factors, R)
+                except ValueError:
+                    continue
+                if not np.all(np.isfinite(trial_step)):
+                    continue
+                for _halving in range(10):
+                    trial = V.copy()
+                    trial[o] += trial_step
+                    R_new, W_new = residual(trial)
+                    at_V = False
+                    if np.linalg.norm(R_new) < norm:
+                        step = trial_step
+                        break
+                    trial_step = trial_step / 2
+                if step is not None:
+                    factors = trial_factors if not attempt and _halving == 0 else None
                     break
-                trial_step = trial_step / 2
-            if step is not None:
-                break
+                if jacobians >= budget:
+                    break
         if step is None:
             element(V)  # leave the element at V
+            info["reason"] = "no descent (no step or halving of it shrank the residual)"
             return V, W, history, False
         V, R, W = trial, R_new, W_new
-        norm = float(np.linalg.norm(R))
+        at_V = True
+        new_norm = float(np.linalg.norm(R))
+        chord_ok = new_norm < CHORD_RATIO * norm
+        norm = new_norm
         history.append(float(np.max(np.abs(R)) / scale))
+    info["reason"] = "converged" if history[-1] <= tol else f"{max_iterations} iterations"
     return V, W, history, history[-1] <= tol
 
 
-def _solve(element, lh, V0, tol, max_iterations, continuation: bool = False, quick: bool = False):
+def _solve(element, lh, V0, tol, max_iterations, continuation: bool = False, quick: bool = False,
+           deadline: float | None = None, info: dict | None = None):
     """Newton at ``lam = 1``; failing that and with ``continuation``, continuation from ``lam = 0``
     (the harmonics cut off from the loop, the describing-function problem) to 1, the step halved
-    on failure. Returns ``(V, W, residual history, converged, Newton steps taken)``."""
-    V, W, history, ok = _newton(element, lh, V0, tol, max_iterations, quick=quick)
+    on failure. Returns ``(V, W, residual history, converged, Newton steps taken)``; ``deadline`` and ``info``
+    as in :func:`_newton`."""
+    V, W, history, ok = _newton(element, lh, V0, tol, max_iterations, quick=quick, deadline=deadline, info=info)
     steps = len(history) - 1
     if ok or not continuation or max_iterations == 0:
         return V, W, history, ok, steps
     lam, dlam, Vc, total = 0.0, 0.25, V0, list(history)
-    while lam < 1 and dlam >= 1 / 256 and steps < 4 * max_iterations:
+    while lam < 1 and dlam >= 1 / 256 and steps < 4 * max_iterations and (deadline is None or
+                                                                        time.process_time() <= deadline):
         target = min(1.0, lam + dlam)
-        V, W, hist, ok = _newton(element, lh, Vc, tol if target == 1 else max(tol, 1e-8), max_iterations, target)
+        V, W, hist, ok = _newton(element, lh, Vc, tol if target == 1 else max(tol, 1e-8), max_iterations, target,
+                                 deadline=deadline, info=info)
         total += hist[1:]
         steps += len(hist) - 1
         if ok:
@@ -856,10 +1039,42 @@ class PeriodicOrbit:
         return axes
 
 
+#: CPU seconds the orbit search at one frequency may spend (``budget=`` of :func:`periodic_orbit`); the orbits of the
+#: paper's sweeps take 0.1 to 2 s each (benchmarks/orbit.py), a frequency without one is diagnosed in about as long
+BUDGET = 4.0
+
+
+def _tried_text(tried: dict, tol: float) -> str:
+    """The starts tried, for :class:`OrbitError`: each one's residual history and why Newton stopped."""
+    parts = []
+    for how, v in tried.items():
+        if "history" not in v:
+            parts.append(f"{how}: {v.get('note', 'not tried')}")
+            continue
+        h = v["history"]
+        shown = ", ".join(f"{x:.2g}" for x in (h if len(h) <= 8 else h[:3] + h[-4:]))
+        parts.append(f"{how}: residual {v['residual']:.3g} after {v['iterations']} iterations ({shown}"
+                     f"{'' if len(h) <= 8 else ', elided'}; {v['note'] or 'stopped'})")
+    best = min((v["residual"] for v in tried.values() if "history" in v), default=math.inf)
+    if best <= 100 * tol:
+        parts.append(f"the closest start reached {best:.2g}: within 100 times the tolerance, where the element's "
+                     "periodic map itself is this uncertain (its rounding grows with the switches per period; "
+                     "docs/orbits.md, Low frequencies): an orbit is likely there, not certified")
+    return "; ".join(parts)
+
+
+def _cpu_text(deadline, budget) -> str:
+    if deadline is None:
+        return "no budget"
+    used = time.process_time() - (deadline - budget)
+    return f"{used:.1f} of a budget of {budget:g} CPU-s" + (" (spent)" if used > budget else "")
+
+
+@_with_blas_threads
 def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0, samples: int = 2048,
                    variant: str = "paper", starts: Any = ("df", "gain", "integrator"), tol: float = TOL,
                    max_iterations: int = MAX_ITERATIONS, fallback: bool = True, all_starts: bool = True,
-                   symmetry: str = "auto") -> PeriodicOrbit:
+                   symmetry: str = "auto", budget: float | None = BUDGET) -> PeriodicOrbit:
     """The periodic orbit of ``loop`` for ``amplitude*sin(omega*t)`` in ``source`` (module docstring).
 
     Parameters
@@ -897,6 +1112,14 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
         ``v(t + T/2) = -v(t)`` as ``alternatives[0]`` (docs/orbits.md: the PID loop's transition band).
     tol : float
         Newton stops at ``max|R_k| <= tol*|V_1|``.
+    budget : float or None
+        CPU seconds (``time.process_time``) the search may spend before it gives up (default
+        :data:`BUDGET`, ``None``: no limit): once spent, Newton stops at its next step and the
+        starts not yet tried are skipped (listed as such in the error). Besides, each start gives
+        up on evidence (:func:`_newton`: the residual not contracting, no descent, or
+        :data:`JACOBIANS` Jacobians spent), so a frequency without an orbit is diagnosed in a few
+        seconds. The budget only limits the search: an orbit found is the same with any budget
+        (the tolerance decides it); a loaded machine may need a larger one.
 
     Raises
     ------
@@ -930,16 +1153,28 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
         if isinstance(how, PeriodicOrbit) and how.samples != samples:
             raise ValueError(f"a PeriodicOrbit start must have samples = {samples}; got {how.samples}")
     element = loop.element.periodic(w, samples, variant)
+    if budget is not None:
+        budget = _params.check_positive_scalar("budget", budget)
     found, tried = [], {}
     t_start = time.perf_counter()
+    deadline = None if budget is None else time.process_time() + budget
+
+    def spent():
+        return deadline is not None and time.process_time() > deadline
 
     def attempt(lh, how, V0, continuation: bool = False, quick: bool = False):
         if V0 is None:
             tried[how] = {"converged": False, "iterations": 0, "residual": math.nan,
                           "note": "this element has no such linear mode"}
             return
-        V, W, history, ok, steps = _solve(element, lh, V0, tol, max_iterations, continuation, quick)
-        tried[how] = {"converged": ok, "iterations": steps, "residual": float(history[-1])}
+        if spent():
+            tried[how] = {"converged": False, "iterations": 0, "residual": math.nan,
+                          "note": f"not tried: the budget of {budget:g} CPU-s was spent"}
+            return
+        info = {}
+        V, W, history, ok, steps = _solve(element, lh, V0, tol, max_iterations, continuation, quick, deadline, info)
+        tried[how] = {"converged": ok, "iterations": steps, "residual": float(history[-1]), "history": history,
+                      "note": info.get("reason", "")}
         if ok and not any(f[0] is lh and np.max(np.abs(V - f[2])) <= DISTINCT * abs(f[2][1]) for f in found):
             found.append((lh, how, V, W, history, steps))
 
@@ -960,27 +1195,29 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
                     attempt(full, f"orbit at omega = {how.omega:.6g} (all harmonics)",
                             how.harmonics["v"][full.odd] * (a / how.amplitude), quick=auto)
             elif how == "simulation":
-                attempt(lh, how, _simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd], quick=auto)
+                attempt(lh, how, None if spent() else _simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd],
+                        quick=auto)
             else:
                 attempt(lh, how, _start(loop, lh, element, how), quick=auto)
     if not found and fallback and symmetry == "half-wave":  # the loop's own transient, then continuation (slow)
-        if "simulation" not in tried:
+        if "simulation" not in tried and not spent():
             attempt(lh, "simulation", _simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd])
         if not found:
             attempt(lh, "df, continued", _start(loop, lh, element, "df"), continuation=True)
-    if not found and full is not None and (fallback or symmetry == "none"):
+    if not found and full is not None and (fallback or symmetry == "none") and (symmetry == "none" or not spent()):
         # a long transient from rest: is it half-wave symmetric? Newton on that structure first, then on the other
+        # (in the automatic search the last resort gives up as soon as Newton is not quadratic: the band's orbit is
+        # reached quadratically from there, docs/orbits.md)
         Vs = _simulated_start(loop, full, element, ASYMMETRIC_SETTLE_PERIODS)
         if symmetry == "auto":
             attempt(lh, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods)", Vs[lh.odd], quick=True)
         if not found:
             attempt(full, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods, all harmonics)", Vs[full.odd],
-                    quick=auto)
+                    quick=symmetry == "auto")
     if not found:
-        detail = "; ".join(f"{k}: residual {v['residual']:.3g} after {v['iterations']} iterations"
-                           for k, v in tried.items())
         raise OrbitError(f"no periodic orbit found at omega = {w}: Newton on the harmonic balance did not reach "
-                         f"max|R_k| <= {tol}*|V_1| from any start ({detail}; {time.perf_counter() - t_start:.1f} s)"
+                         f"max|R_k| <= {tol}*|V_1| from any start ({_tried_text(tried, tol)}; "
+                         f"{time.perf_counter() - t_start:.1f} s, {_cpu_text(deadline, budget)})"
                          + _diagnosis(loop, w, source, a, variant, samples, symmetry))
     lh, how, V, W, history, steps = found[0]
     if not lh.symmetric and max(abs(V[0]), float(np.max(np.abs(V[2:-1:2])))) <= SYMMETRIC_BELOW * abs(V[1]):
@@ -1260,6 +1497,7 @@ class ClosedLoopHOSIDF:
         return control.frd(X[ok], self.omega[ok], name=f"{NAMES[self.source][signal]}_{n}")
 
 
+@_with_blas_threads
 def _orbit_task(loop, omegas: list, options: dict) -> list:
     """Consecutive frequencies of :func:`closed_loop_hosidf`, each orbit started from its predecessor's
     (then from the describing function): per frequency ``(e, y, u, prediction, iterations, found, failure)``."""
@@ -1272,7 +1510,8 @@ def _orbit_task(loop, omegas: list, options: dict) -> list:
         starts = tuple(options["starts"]) if previous is None else (previous, *options["starts"])
         try:
             orbit = periodic_orbit(loop, omega, starts=starts, all_starts=options["all_starts"],
-                                   symmetry=options["symmetry"], **{k: options[k] for k in keys})
+                                   symmetry=options["symmetry"], budget=options.get("budget", BUDGET),
+                                   **{k: options[k] for k in keys})
         except OrbitError as exc:
             nan = np.full(ns.size, np.nan + 0j)
             out.append((nan, nan, nan, pred, 0, 0, str(exc), (True, math.nan, math.nan, None, "no orbit")))
@@ -1297,7 +1536,8 @@ def _orbit_task(loop, omegas: list, options: dict) -> list:
 def closed_loop_hosidf(loop, omega: Any, n_max: int = 101, source: str = "r", amplitude: float = 1.0,
                        samples: int = 2048, variant: str = "paper", starts: Any = ("df",), base: str = "incremental",
                        executor: Any = "serial", progress: Any = None, chunk: int = 5,
-                       all_starts: bool = False, symmetry: str = "auto", stability: Any = False) -> ClosedLoopHOSIDF:
+                       all_starts: bool = False, symmetry: str = "auto", stability: Any = False,
+                       budget: float | None = BUDGET) -> ClosedLoopHOSIDF:
     """The closed-loop HOSIDFs ``S_n``, ``T_n``, ``CS_n`` (odd ``n <= n_max``) of ``loop`` over ``omega``.
 
     One exact periodic orbit per frequency (:func:`periodic_orbit`), beside the prediction from
@@ -1350,7 +1590,7 @@ def closed_loop_hosidf(loop, omega: Any, n_max: int = 101, source: str = "r", am
     options = dict(stability=({} if stability is True else stability) if stability is not False else None,
                    n_max=int(n_max), base=base, source=source, amplitude=_params.check_positive_scalar(
         "amplitude", amplitude), samples=samples, variant=variant, starts=starts, all_starts=bool(all_starts),
-        symmetry=symmetry)
+        symmetry=symmetry, budget=None if budget is None else _params.check_positive_scalar("budget", budget))
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
     blocks = [[float(x) for x in w[i:i + chunk]] for i in range(0, w.size, chunk)]

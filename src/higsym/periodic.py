@@ -52,6 +52,13 @@ def _bernoulli_kinks(x: np.ndarray, d1: np.ndarray, d2: np.ndarray, T: float) ->
     return (-(d1 * T / 2) * B2 - (d2 * T * T / 6) * B3).sum(axis=-1)
 
 
+def _evaluate(sig: PeriodicSignal, t: np.ndarray, orders) -> list:
+    """``[sig.evaluate(t, q) for q in orders]`` with the phases ``exp(j*k*w0*(t - t0))`` computed once (the same
+    sums, so the same values)."""
+    phase = np.exp(1j * np.multiply.outer(np.asarray(t, dtype=float) - sig.t0, sig.k * sig.w0))
+    return [(phase @ (sig.c * sig._multiplier(q))).real for q in orders]
+
+
 @dataclass
 class _Stretch:
     """One mode stretch ``[a, b)`` of the element's core in the period kept; integrator stretches
@@ -121,17 +128,18 @@ class HIGSPeriodicMap:
         tau = np.array([sw[0] for sw in switches]) - T
         d1 = np.zeros(tau.size)
         d2 = np.zeros(tau.size)
+        q = 1 - self.alpha
         if tau.size:
-            q = 1 - self.alpha
-            rate = [self.omega_h * sig.evaluate(tau, q), self.omega_h * sig.evaluate(tau, q + 1)]
-            slope = [self.k_h * sig.evaluate(tau, 1.0), self.k_h * sig.evaluate(tau, 2.0)]
-
-            def derivative(m, order):
-                return {1: rate[order], 2: slope[order]}.get(m, np.zeros(tau.size))
-
-            for i, (_, before, after) in enumerate(switches):
-                d1[i] = derivative(after, 0)[i] - derivative(before, 0)[i]
-                d2[i] = derivative(after, 1)[i] - derivative(before, 1)[i]
+            rate0, rate1, slope0, slope1 = _evaluate(sig, tau, (q, q + 1, 1.0, 2.0))
+            rate = [self.omega_h * rate0, self.omega_h * rate1]
+            slope = [self.k_h * slope0, self.k_h * slope1]
+            zero = np.zeros(tau.size)
+            before = np.array([sw[1] for sw in switches])
+            after = np.array([sw[2] for sw in switches])
+            for order, out in ((0, d1), (1, d2)):  # the jumps of dw/dt and d2w/dt2 at each switch
+                by_mode = {1: rate[order], 2: slope[order]}
+                out[:] = (np.select([after == 1, after == 2], [by_mode[1], by_mode[2]], zero)
+                          - np.select([before == 1, before == 2], [by_mode[1], by_mode[2]], zero))
         w = u[M:]
         x = np.mod((self.t[:, None] - tau[None, :]) / T, 1.0)
         g = _bernoulli_kinks(x, d1, d2, T) if tau.size else np.zeros(M)
@@ -140,7 +148,7 @@ class HIGSPeriodicMap:
         phase = np.exp(-1j * np.multiply.outer(self.k[1:] * self.omega, tau))
         W[1:] += (phase @ d1 / kw**2 + phase @ d2 / kw**3) / T
         # the stretches of the kept period, for the linearization
-        stretches = []
+        stretches, starts = [], []
         bounds = [T] + [sw[0] for sw in switches] + [2 * T]
         mode_at = [modes[first]] + [sw[2] for sw in switches]
         for i, m in enumerate(mode_at):
@@ -153,21 +161,24 @@ class HIGSPeriodicMap:
                     st.ts, before = bounds[i] - T, switches[i - 1][1]
                 else:
                     st.ts, before = times[first] - T, (modes[first - 1] if first > 0 else 0)
-                st.c_v, st.c_D = self._start_coefficients(sig, st.ts, before)
+                starts.append((st, before))
             stretches.append(st)
+        if starts:  # v, v', v'', D^{1-alpha}v and its derivative at every integrator stretch's start, at once
+            values = np.array(_evaluate(sig, np.array([st.ts for st, _ in starts]), (0.0, 1.0, 2.0, q, q + 1)))
+            for (st, before), at in zip(starts, values.T):
+                st.c_v, st.c_D = self._start_coefficients(at, before)
         self.last = dict(v=v, w=w, mode=mode[M:], stretches=stretches, fallbacks=fallbacks, switches=len(switches))
         return W
 
-    def _start_coefficients(self, sig, ts: float, before: int) -> tuple[float, float]:
-        """``(c_v, c_D)``: an integrator stretch starting at ``ts`` adds ``c_v*dv(ts) + c_D*dD^{1-alpha}v(ts)``.
+    def _start_coefficients(self, values, before: int) -> tuple[float, float]:
+        """``(c_v, c_D)``: an integrator stretch starting at ``ts`` adds ``c_v*dv(ts) + c_D*dD^{1-alpha}v(ts)``;
+        ``values``: ``v, v', v'', D^{1-alpha}v, D^{2-alpha}v`` at ``ts``.
 
         The start is where one condition changes sign: ``v = 0`` (a zero crossing), ``r = k_h*v'``
         (a tangential exit from the face ``u = k_h*v``) or ``r = 0`` (the second condition of
         ``F_2``, or ``F_3``, ends); the one nearest to a zero at ``ts`` (in time, ``|f/f'|``) is it.
         """
-        q = 1 - self.alpha
-        v, v1, v2 = (float(sig.evaluate(ts, order)) for order in (0.0, 1.0, 2.0))
-        D1, D2 = (float(sig.evaluate(ts, order)) for order in (q, q + 1))
+        v, v1, v2, D1, D2 = (float(x) for x in values)
         r, k_h = self.omega_h * D1, self.k_h
 
         def distance(f, df):
@@ -190,31 +201,52 @@ class HIGSPeriodicMap:
         """``(A, B)`` with ``dW_k = sum_l A[k, l]*dV_l + B[k, l]*conj(dV_l)`` over the odd harmonics ``ks``.
 
         Each stretch contributes closed-form integrals ``int exp(j*mu*t) dt`` with ``mu = (l - k)*omega``
-        (``A``) or ``-(l + k)*omega`` (``B``): an outer product of phasors times a Toeplitz
-        (Hankel) matrix of sinc values, so the cost is a few gathers per stretch.
+        (``A``) or ``-(l + k)*omega`` (``B``), functions of ``l - k`` (``l + k``) alone: their sums over the
+        gain and the integrator stretches are one Toeplitz (Hankel) matrix each, gathered once, and the moving
+        starts of the integrator stretches add a matrix of rank (number of stretches), one product. The cost is
+        four gathers and one product, whatever the number of switches (it was four gathers per stretch).
         """
         w = self.omega
         kw = ks * w
         diff = ks[None, :] - ks[:, None]  # l - k
         summ = ks[None, :] + ks[:, None]  # l + k
         span = np.arange(-int(summ.max()), int(summ.max()) + 1)
+        stretches = [st for st in self.last["stretches"] if st.mode != 3 and st.b > st.a]
+        gain = [st for st in stretches if st.mode == 2]
+        integ = [st for st in stretches if st.mode == 1]
+
+        def symbol(group):
+            """``sum_s width_s*sinc(d*w*width_s/2pi)*exp(j*d*w*mid_s)`` over ``d`` in ``span``: the integral of
+            ``exp(j*d*w*t)`` over the group's stretches, with ``d = l - k`` (``A``: a Toeplitz matrix) or
+            ``d = -(l + k)`` (``B``: a Hankel matrix)."""
+            mid = np.array([0.5 * (st.a + st.b) for st in group])
+            width = np.array([st.b - st.a for st in group])
+            x = np.multiply.outer(span * w, width) / (2 * np.pi)
+            return (width * np.sinc(x) * np.exp(1j * np.multiply.outer(span * w, mid))).sum(axis=1)
+
+        gain_symbol = self.k_h * symbol(gain) if gain else None
+        integ_symbol = symbol(integ) if integ else None
+        if integ:
+            mid = np.array([0.5 * (st.a + st.b) for st in integ])
+            width = np.array([st.b - st.a for st in integ])
+            ts = np.array([st.ts for st in integ])
+            c_v = np.array([st.c_v for st in integ])
+            c_D = np.array([st.c_D for st in integ])
+            # int over the stretch of exp(-j*k*w*t): one column per stretch
+            I_0 = width[None, :] * np.exp(-1j * np.multiply.outer(kw, mid)) * np.sinc(
+                -np.multiply.outer(kw, width) / (2 * np.pi))
         A = np.zeros((ks.size, ks.size), dtype=complex)
         B = np.zeros_like(A)
         for sign, out, index in ((1, A, diff), (-1, B, -summ)):
             lam = sign * kw
             a_int = self.omega_h * (1j * lam) ** (-self.alpha)
-            for st in self.last["stretches"]:
-                if st.mode == 3 or st.b <= st.a:
-                    continue
-                mid, width = 0.5 * (st.a + st.b), st.b - st.a
-                sinc = width * np.sinc(span * (w * width / (2 * np.pi)))
-                I_lam = np.outer(np.exp(-1j * kw * mid), np.exp(1j * lam * mid)) * sinc[index + span[-1]]
-                if st.mode == 2:
-                    out += self.k_h * I_lam
-                    continue
-                I_0 = width * np.exp(-1j * kw * mid) * np.sinc(-kw * width / (2 * np.pi))
-                c = st.c_v + st.c_D * (1j * lam) ** (1 - self.alpha)
-                out += a_int[None, :] * I_lam + np.outer(I_0, (c - a_int) * np.exp(1j * lam * st.ts))
+            at = index + span[-1]
+            if gain:
+                out += gain_symbol[at]
+            if integ:
+                out += integ_symbol[at] * a_int[None, :]
+                c = c_v[:, None] + c_D[:, None] * (1j * lam[None, :]) ** (1 - self.alpha)
+                out += I_0 @ ((c - a_int[None, :]) * np.exp(1j * np.multiply.outer(ts, lam)))
         return A / self.T, B / self.T
 
 
