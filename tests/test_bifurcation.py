@@ -184,3 +184,18 @@ def test_pid_band_search_returns_the_period_t_asymmetric_orbit():
     assert [f.period for f in r.found] == [1, 1] and not r.found[0].symmetric, r.summary()
     assert r.found[0].verdict == "attracting"
     assert any("period 2T" in a and ("period-T orbit" in a or "no orbit" in a) for a in r.attempts), r.summary()
+
+
+def test_check_on_orbit_with_fractional_memory_agrees_to_1e6_and_approaches_at_the_leading_multiplier():
+    """The loop of issue 23 (a fractional-order HIGS, alpha = 0.5, half-wave symmetric orbit at 0.3 rad/s): the
+    compressed period map iterated from the orbit's state, extrapolated in the step, reproduces the orbit's
+    harmonics to 1e-6 |S_1|; the deviation decays per period at the leading multiplier of the stability route."""
+    from higsym import FractionalHIGS
+    from higsym.bifurcation import check_on_orbit
+
+    o = Loop(ct.tf([1], [1, 0.2, 1]), FractionalHIGS(0.5, 1, 1), pre=1 + 0.3 / s).periodic_orbit(0.3)
+    c = check_on_orbit(o, steps_per_period=(200, 400, 800), history=25, periods=20)
+    assert np.max(c.step_extrapolated) < 1e-6 and np.max(c.raw) > 1e-6  # the step's error is what is removed
+    assert abs(c.step_order - 2) < 0.2
+    st = o.stability(steps_per_period=400, history=100)
+    assert abs(c.approach - st.largest) < 0.15 * st.largest, (c.approach, st.largest)

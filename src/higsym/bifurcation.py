@@ -1090,7 +1090,8 @@ class OnOrbitCheck:
     ``history_exponent`` is the decay observed from ``H, 2H, 4H`` (at the coarsest step), whose
     geometric extrapolation ``H -> inf`` is added to the step-extrapolated value. ``deviation[p]``:
     ``max_n`` of the difference in period ``p`` (finest step); ``change[p]``: the period-to-period change
-    of ``S_1``; ``approach``: its median ratio per period over the last half.
+    of ``S_1``; ``approach``: its decay per period (a fit of its logarithm from the second period while it
+    stands above 3 times its floor): the leading multiplier's magnitude.
 
     Examples
     --------
@@ -1175,9 +1176,15 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 
     E = records[steps[-1]]
     dev = np.max(np.abs(E - exact), axis=1) / S1
     change = np.abs(np.diff(E[:, 1])) / S1
-    last = change[change.size // 2:]
-    last = last[last > 0]
-    approach = float(np.median(last[1:] / last[:-1])) if last.size > 2 else math.nan
+    # the approach: the change's decay per period (a least-squares fit of its logarithm, the first period, which
+    # holds the start's own jump, left out) while it stands above 3 times its floor (rounding, the algebraic tail)
+    approach = math.nan
+    c = change[1:]
+    if c.size >= 3 and np.all(c > 0):
+        floor = float(np.median(c[-max(2, c.size // 4):]))
+        below = np.flatnonzero(c <= 3 * floor)
+        c = c[:max(int(below[0]) if below.size else c.size, 3)]
+        approach = float(np.exp(np.polyfit(np.arange(c.size), np.log(c), 1)[0]))
     return OnOrbitCheck(n=ns, steps_per_period=steps, histories=(history, 2 * history, 4 * history), periods=periods,
                         raw=np.abs(finals[-1] - exact) / S1, step_extrapolated=np.abs(stepped - exact) / S1,
                         extrapolated=np.abs(best - exact) / S1, step_order=order, history_exponent=exponent,
