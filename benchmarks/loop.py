@@ -9,6 +9,14 @@
    largest difference between the two.
 2. The proper-PD study: overshoot against the PD's pole ``omega_f`` at alpha = 0.68, the ideal-PD
    value, the limit estimated from the last three poles and the rate.
+3. The fused sample loop (issue 22): ``Loop.simulate`` of the PID loop with the runner's whole
+   sample loop in one compiled call (``run_loop``, :mod:`higsym.timedomain.blocks`) against the
+   per-sample loop (the runner stepped from Python, its run_loop hidden), CPU seconds, and the 42
+   PID rows of ``higsym reproduce`` (``reproduce._pid_row_task`` over ALPHAS x both variants x
+   the ideal PD, 10 and 100 omega_t) in CPU seconds on a cold cache (target: 15 CPU-s), with the
+   calibration.
+
+``--quick``: part 0 only; ``--rows``: part 3 only.
 
 Not part of the test run; the tests assert correctness, this measures.
 """
@@ -85,7 +93,59 @@ def pd_study() -> list[str]:
     return lines
 
 
+def fused_loop() -> list[str]:
+    """CPU seconds of the fused and the per-sample loop, and of the 42 PID rows on a cold cache."""
+    import os
+    import tempfile
+
+    os.environ["HIGSYM_CACHE_DIR"] = tempfile.mkdtemp(prefix="higsym-bench-")  # cold: nothing from a cache
+    from run import calibration
+
+    from higsym import reproduce
+    from higsym.closedloop import PIDParameters
+    from higsym.composite import CompositeRunner
+    from higsym.loop import pid_loop
+    from higsym.model import ALPHAS
+
+    unit = calibration()
+    lines = [f"calibration (numpy sin+cos of 1e6 values): {unit * 1e3:.1f} ms",
+             f"{'PID loop, 0.1 s at 2e-6 s':>34} {'fused [CPU-s]':>14} {'per sample':>11} {'ratio':>6} {'max |dy|':>9}"]
+    t = np.arange(50001) * 2e-6
+    for alpha, variant in ((0.1, "projection"), (0.68, "paper"), (1.0, "paper")):
+        loop = pid_loop(alpha)
+        loop.simulate(t[:100], r=1.0)  # the kernels loaded
+        t0 = time.process_time()
+        fast = loop.simulate(t, r=1.0, variant=variant, hold="zoh")
+        fused = time.process_time() - t0
+        saved, CompositeRunner.run_loop = CompositeRunner.run_loop, None
+        try:
+            t0 = time.process_time()
+            slow = loop.simulate(t, r=1.0, variant=variant, hold="zoh")
+            stepped = time.process_time() - t0
+        finally:
+            CompositeRunner.run_loop = saved
+        lines.append(f"{f'alpha = {alpha:g}, {variant}':>34} {fused:14.3f} {stepped:11.3f} {stepped / fused:6.1f} "
+                     f"{np.max(np.abs(fast.y - slow.y)):9.1e}")
+    omega_t = PIDParameters().omega_t
+    t0 = time.process_time()
+    slowest = []
+    for a in ALPHAS:
+        for v in ("paper", "projection"):
+            for f in (None, 10.0, 100.0):
+                t1 = time.process_time()
+                reproduce._pid_row_task(float(a), v, None if f is None else f * omega_t)
+                slowest.append((time.process_time() - t1, a, v, f))
+    total = time.process_time() - t0
+    lines.append(f"the 42 PID rows of reproduce (cold cache): {total:.1f} CPU-s ({total / unit:.0f} x calibration; "
+                 f"target 15 CPU-s); slowest: " + ", ".join(f"alpha {a:g} {v} {f or 'ideal'}: {c:.1f} s"
+                                                              for c, a, v, f in sorted(slowest)[::-1][:3]))
+    return lines
+
+
 def main() -> int:
+    if "--rows" in sys.argv:
+        print("\n".join(fused_loop()))
+        return 0
     print("PID loop against python-control, 0.1 s at step 2e-6 s (ideal PD, a unit step)")
     print("\n".join(against_python_control()))
     print()
@@ -96,6 +156,9 @@ def main() -> int:
     print()
     print("proper PD (1 + s/omega_d)/(1 + s/omega_f) against the ideal PD, alpha = 0.68")
     print("\n".join(pd_study()))
+    print()
+    print("the fused sample loop (issue 22)")
+    print("\n".join(fused_loop()))
     return 0
 
 

@@ -10,7 +10,13 @@
    :func:`higsym.cglp.pid_comparison` as a whole; every time also as a multiple of the calibration
    (numpy ``sin`` and ``cos`` of 1e6 values), so that runs on different machines compare.
 
-``--quick``: the accuracy table at half the steps, the pid_comparison without orbits.
+3. The tasks of ``higsym reproduce`` (issue 22), CPU seconds on a cold cache: ``_reset_control_task()``
+   (``pid_comparison`` and ``cglp_table``; target 6) and the reset elements' points of the verification
+   gate (``verify_point("reset", row)`` over ``RESET_GRID``; target 4), and one gate point's simulated
+   steady state with the compiled periods (:class:`higsym.reset.CompiledSteadyState`) against the
+   generic map's Python loop.
+
+``--quick``: the accuracy table at half the steps, the pid_comparison without orbits; ``--tasks``: part 3 only.
 """
 
 from __future__ import annotations
@@ -71,16 +77,57 @@ def speed(quick: bool, unit: float) -> list[str]:
     return lines
 
 
+def tasks(unit: float) -> list[str]:
+    import os
+    import tempfile
+
+    os.environ["HIGSYM_CACHE_DIR"] = tempfile.mkdtemp(prefix="higsym-bench-")  # cold: nothing from a cache
+    from higsym import reproduce, verification
+    from higsym.element import ElementBase
+    from higsym.reset import GFORE
+
+    lines = [f"{'what':>52} {'CPU [s]':>9} {'x calibration':>14} {'target':>7}"]
+    t0 = time.process_time()
+    reproduce._reset_control_task()
+    dt = time.process_time() - t0
+    lines.append(f"{'_reset_control_task()':>52} {dt:9.2f} {dt / unit:14.0f} {'6':>7}")
+    t0 = time.process_time()
+    for row in verification.RESET_GRID:
+        verification.verify_point("reset", row)
+    dt = time.process_time() - t0
+    lines.append(f"{'the reset points of the gate (9 x verify_point)':>52} {dt:9.2f} {dt / unit:14.0f} {'4':>7}")
+    el = GFORE(2.0, -0.9, 1.0)  # the gate's slowest point: about 300 periods to a steady state
+    N = {}
+    for name, fn in (("its simulated harmonics, compiled periods", el.simulated_harmonics),
+                     ("its simulated harmonics, the generic Python loop",
+                      lambda *a, **k: ElementBase.simulated_harmonics(el, *a, **k))):
+        t0 = time.process_time()
+        r = fn(50.0, 15, samples=verification.RESET_SIMULATOR_SAMPLES)
+        dt = time.process_time() - t0
+        lines.append(f"{name:>52} {dt:9.2f} {dt / unit:14.0f} {'-':>7}")
+        N[name] = r.N
+    a, b = N.values()
+    lines.append(f"{'the two agree (max |difference|)':>52} {np.max(np.abs(a - b)):9.1e}")
+    return lines
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
+    p.add_argument("--tasks", action="store_true")
     ns = p.parse_args(argv)
     unit = calibration()
     print(f"calibration (numpy sin+cos of 1e6 values): {unit * 1e3:.1f} ms\n")
+    if ns.tasks:
+        print("3. the tasks of higsym reproduce, cold cache")
+        print("\n".join(tasks(unit)))
+        return 0
     print("1. accuracy of the exact orbits against simulations of the loop")
     print("\n".join(accuracy(ns.quick)))
     print("\n2. speed")
     print("\n".join(speed(ns.quick, unit)))
+    print("\n3. the tasks of higsym reproduce, cold cache")
+    print("\n".join(tasks(unit)))
     return 0
 
 

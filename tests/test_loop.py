@@ -204,3 +204,16 @@ def test_a_parallel_gain_does_not_make_a_strictly_proper_plant_feed_through():
         assert loop.Dz.shape[0] > 0
     with pytest.raises(ValueError, match="own output"):
         Loop(2 * (s + 3) / (s + 4), HIGS(1, 1), pre=pre, post=2.0, parallel=0.3)
+
+
+def test_row_blocked_products_are_the_whole_products():
+    """The loop's long, narrow products in row blocks (no BLAS threads) give the numbers of the whole product, bit
+    for bit, for contiguous and strided right-hand sides (the discretization's slices)."""
+    from higsym.loop import _ROWS, _rows_matmul
+
+    rng = np.random.default_rng(3)
+    E = rng.standard_normal((14, 14))
+    for rows in (1, _ROWS - 1, _ROWS, 3 * _ROWS + 7, 50_000):
+        a = rng.standard_normal((rows, 6)) * 10.0 ** rng.integers(-6, 6, (rows, 6))
+        for B in (E[:7, 3:9].T, np.ascontiguousarray(E[:6, :5]), E[:5, :6].T):
+            assert np.array_equal(_rows_matmul(a, B), a @ B)

@@ -37,8 +37,11 @@ samples and ``w`` linearly extrapolated from its last two samples (``hold="linea
 default, second order away from mode switches) or held over each step (``hold="zoh"``, first
 order). The element must not see its own output without delay (no feedthrough from ``w`` to
 ``v``). The known inputs' contributions are computed for all samples at once; per sample only
-the element's step and the state update that its output drives remain (compiled by numba for
-a linear loop, when numba is installed).
+the element's step and the state update that its output drives remain. With numba installed
+both run in one compiled call when the element's runner offers ``run_loop(feed)`` (the runners
+of the HIGS family, the architectures and the reset elements do: :mod:`higsym.timedomain.blocks`,
+bit for bit the per-sample loop); a runner without it (an element of your own) is stepped from
+Python with the state update compiled.
 """
 from __future__ import annotations
 
@@ -896,8 +899,10 @@ class Loop:
         ``{"u": core output, "after": filter output}``) continues from that state at ``t[0]``
         instead (no impulse), for elements without fractional memory. The state at ``t[-1]`` is
         ``result.final_state = (x, element state)``. ``compiled``: the linear update compiled by
-        numba (default where numba is installed, :data:`COMPILED`) or in numpy (``False``); the
-        two agree to rounding.
+        numba, and the whole sample loop in one compiled call where the runner offers
+        ``run_loop`` (:class:`~higsym.timedomain.blocks.LoopFeed`; the same numbers as stepping
+        it), by default where numba is installed (:data:`COMPILED`); or the runner stepped from
+        Python with the update in numpy (``False``); the two agree to rounding.
 
         ``result.verdict`` judges the record (:func:`judge_record` on ``y`` and ``u``): constant
         inputs over its last two thirds are judged against settling to a constant; ``period``
@@ -999,7 +1004,8 @@ class Loop:
 
     def _run_element(self, t, x, h, N, Phi, Gam, Lam, known_z, known_x, variant, memory, hold, impulse,
                      element_state, compiled):
-        """The sample loop: the element's runner, and the state update its output drives (compiled)."""
+        """The sample loop: the element's runner, and the state update its output drives (compiled); in one
+        compiled call when the runner offers ``run_loop`` (:mod:`higsym.timedomain.blocks`)."""
         wi, vi = self.IN["w"], self.OUT["v"]
         runner = self.element.runner(h, N, variant=variant, memory=memory, impulse=impulse, state=element_state)
         x = x + self.B[:, wi] * runner.passed
