@@ -91,7 +91,7 @@ def band() -> list[str]:
     loop = pid_loop(0.68)
     lines = ["omega | CPU s | mean S_0 | raw (finest) S_0, S_1, max n<=6 | extrapolated S_0, S_1, max n<=6 | "
              "step order | history exponent | approach per period", "--- | --- | --- | --- | --- | --- | --- | ---"]
-    for w in (75.0, 75.157, 76.5):
+    for w in (75.0, 75.157, 76.0):
         o = periodic_orbit(loop, w, symmetry="none")
         c, t = _cpu(lambda: check_on_orbit(o))
         lines.append(f"{w} | {t:.1f} | {o.mean('e'):.6e} | {c.raw[0]:.2e}, {c.raw[1]:.2e}, {np.max(c.raw):.2e} | "
