@@ -16,8 +16,15 @@
    describing function, no predecessor): seconds, whether the orbit is half-wave symmetric, its
    mean ``S_0`` and ``|S_1|``; and the orbit stability (``PeriodicOrbit.stability``) at two of them.
 
-``--quick`` halves the steps and periods; ``--speed`` runs only parts 2 and 3. Not part of the test
-run; the tests assert correctness.
+4. The search's cost (issue 26 part 4, issue 22 part 1; docs/orbits.md, Low frequencies): single
+   ``periodic_orbit(pid_loop(alpha), omega)`` calls (the defaults: every start, ``BUDGET`` CPU-s) at
+   found and failing frequencies, CPU seconds each and what was found or why not; the paper's sweep
+   (``closed_loop_hosidf``, 40 frequencies from 50 to 1e4 rad/s, n <= 101, serial) per alpha in CPU
+   seconds; the 100-frequency sweep per alpha with the default executor in wall seconds.
+
+``--quick`` halves the steps and periods; ``--speed`` runs only parts 2 and 3; ``--search`` only part 4
+(``HIGSYM_CACHE_DIR`` does not matter: nothing here is cached). Not part of the test run; the tests
+assert correctness. CPU seconds are ``time.process_time`` (every thread of the process).
 """
 
 from __future__ import annotations
@@ -110,11 +117,69 @@ def speed() -> list[str]:
     return lines
 
 
+#: (alpha, omega) of the single calls in part 4: the brief's found and failing frequencies
+SEARCH_CASES = [(1.0, 5.0), (1.0, 30.0), (1.0, 75.16), (1.0, 150.0), (1.0, 600.0), (0.68, 5.0), (0.68, 30.0),
+                (0.68, 75.16), (0.68, 150.0), (0.3, 5.0), (0.3, 30.0), (0.3, 75.16), (0.3, 150.0)]
+
+
+def search() -> list[str]:
+    from higsym.loop import pid_loop
+    from higsym.orbit import BUDGET, OrbitError, periodic_orbit
+
+    lines = [f"calibration (numpy sin + cos of 1e6 values): {calibration():.4f} s; budget {BUDGET:g} CPU-s per call",
+             f"{'alpha':>6} {'omega':>7} {'CPU [s]':>8} {'wall [s]':>8}  result"]
+    pid_loop(1.0).periodic_orbit(1000.0)  # the compiled kernels loaded once, outside the measurements
+    for a, w in SEARCH_CASES:
+        loop = pid_loop(a)
+        c0, t0 = time.process_time(), time.perf_counter()
+        try:
+            o = periodic_orbit(loop, w)
+            what = (f"found from {o.start!r}, residual {o.residual:.1e}, {o.switches_per_period} switches, "
+                    f"{'symmetric' if o.half_wave_symmetric else 'not half-wave symmetric'}, "
+                    f"|S_1| {abs(complex(o.hosidf('e', 1))):.6g}")
+        except OrbitError as exc:
+            text = str(exc)
+            best = min((float(x.split()[0]) for x in text.split("residual ")[1:] if x.split()[0][0].isdigit()),
+                       default=float("nan"))
+            what = f"OrbitError (best residual {best:.2g}); diagnosis: " + text.split("Diagnosis: ")[1].split(";")[0]
+        lines.append(f"{a:6.2f} {w:7.2f} {time.process_time() - c0:8.2f} {time.perf_counter() - t0:8.2f}  {what}")
+    return lines
+
+
+def sweeps() -> list[str]:
+    from higsym.loop import pid_loop
+
+    lines = [f"calibration: {calibration():.4f} s"]
+    total = 0.0
+    for a in (1.0, 0.68, 0.3):
+        w = np.logspace(np.log10(50.0), 4, 40)
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = pid_loop(a).closed_loop_hosidf(w, n_max=101, progress=False)
+        cpu = time.process_time() - c0
+        total += cpu
+        lines.append(f"paper sweep, alpha = {a}: 40 frequencies in {cpu:.1f} CPU-s ({time.perf_counter() - t0:.1f} s "
+                     f"wall), {len(r.failures)} without an orbit, {int(np.sum(~r.symmetric))} not half-wave symmetric")
+    lines.append(f"paper sweep, 3 x 40 frequencies: {total:.1f} CPU-s")
+    for a in (1.0, 0.68, 0.3):
+        w = np.logspace(np.log10(50.0), 4, 100)
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = pid_loop(a).closed_loop_hosidf(w, n_max=101, progress=False)
+        lines.append(f"100 frequencies, alpha = {a}, default executor: {time.perf_counter() - t0:.1f} s wall "
+                     f"({time.process_time() - c0:.1f} CPU-s), {len(r.failures)} without an orbit")
+    return lines
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="half the steps and periods")
     p.add_argument("--speed", action="store_true", help="only the speed and the band (parts 2 and 3)")
+    p.add_argument("--search", action="store_true", help="only the search's cost and the sweeps (part 4)")
     ns = p.parse_args(argv)
+    if ns.search:
+        print("# 4. the search's cost: single calls (defaults), then the sweeps")
+        print("\n".join(search()))
+        print("\n".join(sweeps()))
+        return 0
     if not ns.speed:
         print("# 1. orbit against loop simulations (differences relative to |S_1|)")
         print("\n".join(verification(ns.quick)))

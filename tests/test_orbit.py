@@ -2,6 +2,7 @@
 linear loops against python-control, orbits against simulations of the loop, Floquet multipliers
 against the closed-loop poles of a linear loop."""
 
+import re
 from concurrent.futures import ThreadPoolExecutor
 
 import control as ct
@@ -177,3 +178,106 @@ def test_bad_input_is_refused_with_the_parameter_named():
         closed_loop_hosidf(loop, [1.0], n_max=513, samples=2048)
     with pytest.raises(OrbitError, match=r"residual .* after 0 iterations"):
         periodic_orbit(loop, 0.5, max_iterations=0, starts="df")
+
+
+# --- the fast paths (issue 26 part 4): the same orbit as the full Newton, and a quick diagnosed failure -----------
+
+def _jacobian_per_stretch(pm, ks):
+    """The element's Jacobian stretch by stretch (the formula before the symbols were summed): a reference."""
+    w, kw = pm.omega, ks * pm.omega
+    diff, summ = ks[None, :] - ks[:, None], ks[None, :] + ks[:, None]
+    span = np.arange(-int(summ.max()), int(summ.max()) + 1)
+    A, B = np.zeros((ks.size, ks.size), dtype=complex), np.zeros((ks.size, ks.size), dtype=complex)
+    for sign, out, index in ((1, A, diff), (-1, B, -summ)):
+        lam = sign * kw
+        a_int = pm.omega_h * (1j * lam) ** (-pm.alpha)
+        for st in pm.last["stretches"]:
+            if st.mode == 3 or st.b <= st.a:
+                continue
+            mid, width = 0.5 * (st.a + st.b), st.b - st.a
+            sinc = width * np.sinc(span * (w * width / (2 * np.pi)))
+            I_lam = np.outer(np.exp(-1j * kw * mid), np.exp(1j * lam * mid)) * sinc[index + span[-1]]
+            if st.mode == 2:
+                out += pm.k_h * I_lam
+                continue
+            I_0 = width * np.exp(-1j * kw * mid) * np.sinc(-kw * width / (2 * np.pi))
+            c = st.c_v + st.c_D * (1j * lam) ** (1 - pm.alpha)
+            out += a_int[None, :] * I_lam + np.outer(I_0, (c - a_int) * np.exp(1j * lam * st.ts))
+    return A / pm.T, B / pm.T
+
+
+@pytest.mark.parametrize("alpha", [1.0, 0.68])
+def test_the_element_jacobian_is_its_stretches_sum_and_the_maps_derivative(alpha):
+    """The summed Toeplitz/Hankel form against the stretch-by-stretch formula, and both against central
+    differences of the periodic map itself (an independent route)."""
+    from higsym.periodic import HIGSPeriodicMap
+
+    pm = HIGSPeriodicMap(alpha, 1.0, 1.0, 1.0, 256, "paper")
+    V = np.zeros(129, dtype=complex)
+    V[1], V[3], V[5] = -0.5j, 0.2 + 0.1j, -0.05j  # a few switches per period
+    pm(V)
+    assert len(pm.last["stretches"]) >= 4
+    ks = np.arange(1, 40, 2)
+    A, B = pm.jacobian(ks)
+    A0, B0 = _jacobian_per_stretch(pm, ks)
+    scale = np.max(np.abs(A0))
+    assert np.max(np.abs(A - A0)) < 1e-12 * scale and np.max(np.abs(B - B0)) < 1e-12 * scale
+    h = 1e-6
+    for col in (0, 1, 4):
+        for unit in (1.0, 1j):
+            dV = np.zeros_like(V)
+            dV[ks[col]] = unit * h
+            fd = (pm(V + dV)[ks] - pm(V - dV)[ks]) / (2 * h)
+            exact = A[:, col] * unit + B[:, col] * np.conj(unit)
+            assert np.linalg.norm(fd - exact) < 1e-5 * np.linalg.norm(fd)
+
+
+@pytest.mark.parametrize("alpha, omega", [(1.0, 300.0), (0.68, 1000.0)])
+def test_chord_steps_and_gmres_give_the_orbit_of_the_full_newton(monkeypatch, alpha, omega):
+    """The fast paths (chord steps on a reused Jacobian, the preconditioned GMRES solve) against Newton with a new
+    Jacobian and a dense solve at every step: the same orbit to 1e-10 (the tolerance, not the steps, decides it)."""
+    loop = pid_loop(alpha)
+    n = np.arange(1, 52, 2)
+    fast = loop.periodic_orbit(omega, starts=("df",), all_starts=False)
+    lh = orbit_module._LoopHarmonics(loop, omega, 2048, "r", 1.0)
+    pm = loop.element.periodic(omega, 2048, "paper")
+    info = {}
+    orbit_module._newton(pm, lh, orbit_module._start(loop, lh, pm, "df"), 1e-12, 30, info=info)
+    steps = len(fast.history) - 1
+    assert info["reason"] == "converged" and info["jacobians"] < steps  # chord steps were taken
+    monkeypatch.setattr(orbit_module, "CHORD_RATIO", 0.0)  # never a chord step
+    monkeypatch.setattr(orbit_module, "DIRECT", 10**9)  # always the dense factorization
+    full = loop.periodic_orbit(omega, starts=("df",), all_starts=False)
+    S_fast, S_full = fast.hosidf("e", n), full.hosidf("e", n)
+    assert fast.residual <= 1e-12 and full.residual <= 1e-12
+    assert np.max(np.abs(S_fast - S_full)) < 1e-10 * abs(S_full[0])
+
+
+def test_a_spent_budget_still_ends_in_a_diagnosis_with_the_starts_and_their_histories():
+    """The CPU budget (``budget=``): once spent, Newton stops (the first start's first evaluation is not charged) and
+    the other starts are skipped, and the error (and a sweep's ``failures`` entry) says so and what a simulation
+    shows."""
+    loop = pid_loop(1.0)
+    with pytest.raises(OrbitError) as info:
+        periodic_orbit(loop, 30.0, budget=1e-6)
+    text = str(info.value)
+    assert re.search(r"df: residual \S+ after [01] iterations \([^;]*; the time budget is spent\)", text)
+    for how in ("gain", "integrator"):
+        assert f"{how}: not tried: the budget of 1e-06 CPU-s was spent" in text
+    assert "(spent)" in text and "Diagnosis: a simulation from rest" in text
+    r = closed_loop_hosidf(loop, [30.0], n_max=5, progress=False, budget=1e-6)
+    assert np.all(np.isnan(r.S)) and "Diagnosis" in r.failures[30.0] and "budget" in r.failures[30.0]
+    with pytest.raises(ValueError, match="budget"):
+        periodic_orbit(loop, 30.0, budget=0.0)
+
+
+@pytest.mark.slow
+def test_a_low_frequency_orbit_at_the_rounding_floor_is_reported_not_certified():
+    """alpha = 1 at 30 rad/s (34 switches per period): Newton from the gain mode converges quadratically to about
+    1e-11 and stops at the periodic map's rounding (docs/orbits.md, Low frequencies); the error says the closest
+    start is within 100 times the tolerance, every start's history and why it stopped, within the budget."""
+    with pytest.raises(OrbitError) as info:
+        periodic_orbit(pid_loop(1.0), 30.0)
+    text = str(info.value)
+    assert "within 100 times the tolerance" in text and "not contracting" in text
+    assert "Diagnosis:" in text and "half-wave symmetric" in text.split("Diagnosis:")[1]

@@ -3,6 +3,7 @@ alpha = 0.68, the symmetric orbits of alpha = 1 checked against simulations star
 stability with fractional memory (issue 23) against the approach measured in simulations of the loop."""
 
 import math
+import re
 import time
 import warnings
 
@@ -90,9 +91,14 @@ def test_a_frequency_without_an_orbit_is_diagnosed_quickly():
     """Too few samples per period for the band's orbit: no start converges, and the error says what a short
     simulation shows (the steady state has a mean), within a few seconds."""
     t0 = time.perf_counter()
-    with pytest.raises(OrbitError, match="Diagnosis: .*not half-wave symmetric"):
+    with pytest.raises(OrbitError, match="Diagnosis: .*not half-wave symmetric") as info:
         periodic_orbit(pid_loop(0.68), BAND, samples=512, starts=("df",), all_starts=False)
     assert time.perf_counter() - t0 < 30  # about 2 s on an idle machine (docs/orbits.md)
+    # every start with its residual history and the evidence Newton gave up on, and the CPU time against the budget
+    text = str(info.value)
+    assert "df: residual" in text and "simulation (100 periods, all harmonics): residual" in text
+    assert re.search(r"after \d+ iterations \([0-9.e, -]+; (not quadratic|not contracting|no descent|stalled)", text)
+    assert "of a budget of 3 CPU-s" in text
 
 
 @pytest.mark.slow

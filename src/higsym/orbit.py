@@ -297,9 +297,29 @@ class _LinearSolver:
         return lu_solve(self.lu, b, check_finite=False)
 
 
+class _Clock:
+    """The CPU seconds (``time.process_time``) left to Newton's iterations in one search (``budget`` of
+    :func:`periodic_orbit`; ``None``: no limit). Only the iterations are charged: a start's first evaluation (where
+    the compiled kernels load, seconds in a fresh environment) and the simulations that give starts are not."""
+
+    def __init__(self, budget: float | None):
+        self.budget, self.used = budget, 0.0
+
+    def spent(self) -> bool:
+        return self.budget is not None and self.used > self.budget
+
+    @contextlib.contextmanager
+    def charge(self):
+        t0 = time.process_time()
+        try:
+            yield
+        finally:
+            self.used += time.process_time() - t0
+
+
 def _newton(element, lh: _LoopHarmonics, V0: np.ndarray, tol: float, max_iterations: int,
             lam: float = 1.0, quick: bool = False, budget: int | None = None, chord: bool = True,
-            deadline: float | None = None, info: dict | None = None):
+            clock: _Clock | None = None, info: dict | None = None):
     """Newton on ``V - F + G_lam*W(V) = 0`` (``G_lam``: ``G`` with its harmonics above the first times
     ``lam``); ``(V, W, history, converged)``.
 
@@ -318,7 +338,8 @@ def _newton(element, lh: _LoopHarmonics, V0: np.ndarray, tol: float, max_iterati
     ``budget`` Jacobians (default :data:`JACOBIANS`) are spent, and, with ``quick`` (a fallback
     follows), as soon as the convergence is visibly not quadratic (from the third step on, a step
     that shrinks the residual by less than :data:`QUICK_RATIO`), with one nearby Jacobian at most,
-    and when ``time.process_time()`` passes ``deadline``. ``info`` (a dict), if given, receives the
+    and when the ``clock``'s budget is spent (:class:`_Clock`, charged with each iteration's CPU time).
+    ``info`` (a dict), if given, receives the
     reason Newton stopped (``info["reason"]``) and the Jacobians taken.
     """
     info = {} if info is None else info
@@ -352,108 +373,117 @@ def _newton(element, lh: _LoopHarmonics, V0: np.ndarray, tol: float, max_iterati
     norm = float(np.linalg.norm(R))
     rng = np.random.default_rng(0)
     factors, jacobians, chord_ok, at_V = None, 0, False, True  # at_V: the map's last evaluation is at V
-    for _ in range(max_iterations):
-        info["jacobians"] = jacobians
-        if history[-1] <= tol:
-            info["reason"] = "converged"
-            return V, W, history, True
-        near = history[-1] <= 100 * tol  # next to the tolerance the decrease is rounding's (the map's noise)
-        if len(history) > 6 and history[-1] > 0.5 * history[-6]:  # stalled: linear at best, give up
-            info["reason"] = "stalled (six steps shrank the residual by less than half)"
-            return V, W, history, False
-        # (not next to the tolerance, where the decrease is rounding's: the PID loop at alpha = 1, 57.28 rad/s,
-        # stood at 1.6e-12 for a tolerance of 1e-12 and was given up; the stall test above still ends it)
-        if quick and len(history) >= 4 and history[-1] > QUICK_RATIO * history[-2] and not near:
-            info["reason"] = f"not quadratic (a step shrank the residual by less than {QUICK_RATIO})"
-            return V, W, history, False
-        if len(history) > CONTRACTION_STEPS and history[-1] > CONTRACTION * history[-1 - CONTRACTION_STEPS] \
-                and not near:
-            info["reason"] = (f"not contracting ({CONTRACTION_STEPS} steps shrank the residual by less than "
-                              f"{CONTRACTION})")
-            return V, W, history, False
-        if deadline is not None and time.process_time() > deadline:
-            info["reason"] = "the time budget is spent"
-            return V, W, history, False
-        step = None
-        if chord and factors is not None and chord_ok:  # the last step contracted well: its factorization again
-            trial = V.copy()
-            trial[o] += direction(factors, R)
-            R_new, W_new = residual(trial)
-            at_V = False
-            if np.linalg.norm(R_new) < CHORD_RATIO * norm or (near and np.linalg.norm(R_new) < norm):
-                step = True
-        if step is None:
-            if jacobians >= budget:
-                element(V)
-                info["reason"] = f"the work budget ({budget} Jacobians) is spent"
+    tick = time.process_time()
+    try:
+        for _ in range(max_iterations):
+            if clock is not None:  # the iteration before, charged
+                now = time.process_time()
+                clock.used, tick = clock.used + now - tick, now
+            info["jacobians"] = jacobians
+            if history[-1] <= tol:
+                info["reason"] = "converged"
+                return V, W, history, True
+            near = history[-1] <= 100 * tol  # next to the tolerance the decrease is rounding's (the map's noise)
+            if len(history) > 6 and history[-1] > 0.5 * history[-6]:  # stalled: linear at best, give up
+                info["reason"] = "stalled (six steps shrank the residual by less than half)"
                 return V, W, history, False
-            # the residual is piecewise smooth: where a mode stretch appears or vanishes near V, a
-            # Jacobian from a point nearby (on the other piece) may give the descent the local one does not
-            for attempt in range(2 if quick else 4):
-                if attempt:
-                    kick = np.zeros_like(V)
-                    kick[o] = (rng.standard_normal(o.size) + 1j * rng.standard_normal(o.size)) * (
-                        1e-6 * scale * 10**attempt / np.sqrt(o.size))
-                    if not lh.symmetric:
-                        kick[0] = kick[0].real
-                    element(V + kick)
-                elif not at_V:
-                    element(V)  # the map at V (a chord trial moved it)
-                    at_V = True
-                A, B = _jacobian(element, lh, V + kick if attempt else V, block)
-                jacobians += 1
-                Gb = G[:nb, None]
-                try:
-                    trial_factors = _LinearSolver(_real_system(Gb * A, Gb * B, lh.C[:nb], not lh.symmetric), strength)
-                    trial_step = direction(trial_factors, R)
-                except ValueError:
-                    continue
-                if not np.all(np.isfinite(trial_step)):
-                    continue
-                for _halving in range(10):
-                    trial = V.copy()
-                    trial[o] += trial_step
-                    R_new, W_new = residual(trial)
-                    at_V = False
-                    if np.linalg.norm(R_new) < norm:
-                        step = trial_step
-                        break
-                    trial_step = trial_step / 2
-                if step is not None:
-                    factors = trial_factors if not attempt and _halving == 0 else None
-                    break
+            # (not next to the tolerance, where the decrease is rounding's: the PID loop at alpha = 1, 57.28 rad/s,
+            # stood at 1.6e-12 for a tolerance of 1e-12 and was given up; the stall test above still ends it)
+            if quick and len(history) >= 4 and history[-1] > QUICK_RATIO * history[-2] and not near:
+                info["reason"] = f"not quadratic (a step shrank the residual by less than {QUICK_RATIO})"
+                return V, W, history, False
+            if len(history) > CONTRACTION_STEPS and history[-1] > CONTRACTION * history[-1 - CONTRACTION_STEPS] \
+                    and not near:
+                info["reason"] = (f"not contracting ({CONTRACTION_STEPS} steps shrank the residual by less than "
+                                  f"{CONTRACTION})")
+                return V, W, history, False
+            if clock is not None and clock.spent():
+                info["reason"] = "the time budget is spent"
+                return V, W, history, False
+            step = None
+            if chord and factors is not None and chord_ok:  # the last step contracted well: its factorization again
+                trial = V.copy()
+                trial[o] += direction(factors, R)
+                R_new, W_new = residual(trial)
+                at_V = False
+                if np.linalg.norm(R_new) < CHORD_RATIO * norm or (near and np.linalg.norm(R_new) < norm):
+                    step = True
+            if step is None:
                 if jacobians >= budget:
-                    break
-        if step is None:
-            element(V)  # leave the element at V
-            info["reason"] = "no descent (no step or halving of it shrank the residual)"
-            return V, W, history, False
-        V, R, W = trial, R_new, W_new
-        at_V = True
-        new_norm = float(np.linalg.norm(R))
-        chord_ok = new_norm < CHORD_RATIO * norm
-        norm = new_norm
-        history.append(float(np.max(np.abs(R)) / scale))
+                    element(V)
+                    info["reason"] = f"the work budget ({budget} Jacobians) is spent"
+                    return V, W, history, False
+                # the residual is piecewise smooth: where a mode stretch appears or vanishes near V, a
+                # Jacobian from a point nearby (on the other piece) may give the descent the local one does not
+                for attempt in range(2 if quick else 4):
+                    if attempt:
+                        kick = np.zeros_like(V)
+                        kick[o] = (rng.standard_normal(o.size) + 1j * rng.standard_normal(o.size)) * (
+                            1e-6 * scale * 10**attempt / np.sqrt(o.size))
+                        if not lh.symmetric:
+                            kick[0] = kick[0].real
+                        element(V + kick)
+                    elif not at_V:
+                        element(V)  # the map at V (a chord trial moved it)
+                        at_V = True
+                    A, B = _jacobian(element, lh, V + kick if attempt else V, block)
+                    jacobians += 1
+                    Gb = G[:nb, None]
+                    try:
+                        system = _real_system(Gb * A, Gb * B, lh.C[:nb], not lh.symmetric)
+                        trial_factors = _LinearSolver(system, strength)
+                        trial_step = direction(trial_factors, R)
+                    except ValueError:
+                        continue
+                    if not np.all(np.isfinite(trial_step)):
+                        continue
+                    for _halving in range(10):
+                        trial = V.copy()
+                        trial[o] += trial_step
+                        R_new, W_new = residual(trial)
+                        at_V = False
+                        if np.linalg.norm(R_new) < norm:
+                            step = trial_step
+                            break
+                        trial_step = trial_step / 2
+                    if step is not None:
+                        factors = trial_factors if not attempt and _halving == 0 else None
+                        break
+                    if jacobians >= budget:
+                        break
+            if step is None:
+                element(V)  # leave the element at V
+                info["reason"] = "no descent (no step or halving of it shrank the residual)"
+                return V, W, history, False
+            V, R, W = trial, R_new, W_new
+            at_V = True
+            new_norm = float(np.linalg.norm(R))
+            chord_ok = new_norm < CHORD_RATIO * norm
+            norm = new_norm
+            history.append(float(np.max(np.abs(R)) / scale))
+
+    finally:
+        if clock is not None:  # the last iteration, charged
+            clock.used += time.process_time() - tick
     info["reason"] = "converged" if history[-1] <= tol else f"{max_iterations} iterations"
     return V, W, history, history[-1] <= tol
 
 
 def _solve(element, lh, V0, tol, max_iterations, continuation: bool = False, quick: bool = False,
-           deadline: float | None = None, info: dict | None = None):
+           clock: _Clock | None = None, info: dict | None = None):
     """Newton at ``lam = 1``; failing that and with ``continuation``, continuation from ``lam = 0``
     (the harmonics cut off from the loop, the describing-function problem) to 1, the step halved
-    on failure. Returns ``(V, W, residual history, converged, Newton steps taken)``; ``deadline`` and ``info``
+    on failure. Returns ``(V, W, residual history, converged, Newton steps taken)``; ``clock`` and ``info``
     as in :func:`_newton`."""
-    V, W, history, ok = _newton(element, lh, V0, tol, max_iterations, quick=quick, deadline=deadline, info=info)
+    V, W, history, ok = _newton(element, lh, V0, tol, max_iterations, quick=quick, clock=clock, info=info)
     steps = len(history) - 1
     if ok or not continuation or max_iterations == 0:
         return V, W, history, ok, steps
     lam, dlam, Vc, total = 0.0, 0.25, V0, list(history)
-    while lam < 1 and dlam >= 1 / 256 and steps < 4 * max_iterations and (deadline is None or
-                                                                        time.process_time() <= deadline):
+    while lam < 1 and dlam >= 1 / 256 and steps < 4 * max_iterations and not (clock is not None and clock.spent()):
         target = min(1.0, lam + dlam)
         V, W, hist, ok = _newton(element, lh, Vc, tol if target == 1 else max(tol, 1e-8), max_iterations, target,
-                                 deadline=deadline, info=info)
+                                 clock=clock, info=info)
         total += hist[1:]
         steps += len(hist) - 1
         if ok:
@@ -1039,9 +1069,9 @@ class PeriodicOrbit:
         return axes
 
 
-#: CPU seconds the orbit search at one frequency may spend (``budget=`` of :func:`periodic_orbit`); the orbits of the
-#: paper's sweeps take 0.1 to 2 s each (benchmarks/orbit.py), a frequency without one is diagnosed in about as long
-BUDGET = 4.0
+#: CPU seconds Newton's iterations may spend in the orbit search at one frequency (``budget=`` of
+#: :func:`periodic_orbit`); the orbits of the paper's sweeps take 0.02 to 1 s each (benchmarks/orbit.py --search)
+BUDGET = 3.0
 
 
 def _tried_text(tried: dict, tol: float) -> str:
@@ -1063,11 +1093,10 @@ def _tried_text(tried: dict, tol: float) -> str:
     return "; ".join(parts)
 
 
-def _cpu_text(deadline, budget) -> str:
-    if deadline is None:
-        return "no budget"
-    used = time.process_time() - (deadline - budget)
-    return f"{used:.1f} of a budget of {budget:g} CPU-s" + (" (spent)" if used > budget else "")
+def _cpu_text(clock: _Clock) -> str:
+    if clock.budget is None:
+        return f"Newton {clock.used:.1f} CPU-s, no budget"
+    return f"Newton {clock.used:.1f} of a budget of {clock.budget:g} CPU-s" + (" (spent)" if clock.spent() else "")
 
 
 @_with_blas_threads
@@ -1113,9 +1142,11 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
     tol : float
         Newton stops at ``max|R_k| <= tol*|V_1|``.
     budget : float or None
-        CPU seconds (``time.process_time``) the search may spend before it gives up (default
-        :data:`BUDGET`, ``None``: no limit): once spent, Newton stops at its next step and the
-        starts not yet tried are skipped (listed as such in the error). Besides, each start gives
+        CPU seconds (``time.process_time``) Newton's iterations may spend in the search before it
+        gives up (default :data:`BUDGET`, ``None``: no limit; :class:`_Clock`: a start's first
+        evaluation, where compiled kernels load, and the simulations that give starts, 0.1 to 1 s,
+        are not charged): once spent, Newton stops at its next step and the starts not yet tried
+        are skipped (listed as such in the error). Besides, each start gives
         up on evidence (:func:`_newton`: the residual not contracting, no descent, or
         :data:`JACOBIANS` Jacobians spent), so a frequency without an orbit is diagnosed in a few
         seconds. The budget only limits the search: an orbit found is the same with any budget
@@ -1157,10 +1188,8 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
         budget = _params.check_positive_scalar("budget", budget)
     found, tried = [], {}
     t_start = time.perf_counter()
-    deadline = None if budget is None else time.process_time() + budget
-
-    def spent():
-        return deadline is not None and time.process_time() > deadline
+    clock = _Clock(budget)
+    spent = clock.spent
 
     def attempt(lh, how, V0, continuation: bool = False, quick: bool = False):
         if V0 is None:
@@ -1172,7 +1201,7 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
                           "note": f"not tried: the budget of {budget:g} CPU-s was spent"}
             return
         info = {}
-        V, W, history, ok, steps = _solve(element, lh, V0, tol, max_iterations, continuation, quick, deadline, info)
+        V, W, history, ok, steps = _solve(element, lh, V0, tol, max_iterations, continuation, quick, clock, info)
         tried[how] = {"converged": ok, "iterations": steps, "residual": float(history[-1]), "history": history,
                       "note": info.get("reason", "")}
         if ok and not any(f[0] is lh and np.max(np.abs(V - f[2])) <= DISTINCT * abs(f[2][1]) for f in found):
@@ -1205,19 +1234,19 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
         if not found:
             attempt(lh, "df, continued", _start(loop, lh, element, "df"), continuation=True)
     if not found and full is not None and (fallback or symmetry == "none") and (symmetry == "none" or not spent()):
-        # a long transient from rest: is it half-wave symmetric? Newton on that structure first, then on the other
-        # (in the automatic search the last resort gives up as soon as Newton is not quadratic: the band's orbit is
-        # reached quadratically from there, docs/orbits.md)
+        # a long transient from rest: is it half-wave symmetric? Newton on that structure first, then on the other.
+        # No quick give-up here (nothing follows but the error): the evidence of _newton (no contraction over three
+        # steps, the Jacobians spent) and the budget bound them; the PID loop at alpha = 1, 85.39 rad/s, converges
+        # from there in 7 steps after 3 slow ones
         Vs = _simulated_start(loop, full, element, ASYMMETRIC_SETTLE_PERIODS)
         if symmetry == "auto":
-            attempt(lh, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods)", Vs[lh.odd], quick=True)
+            attempt(lh, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods)", Vs[lh.odd])
         if not found:
-            attempt(full, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods, all harmonics)", Vs[full.odd],
-                    quick=symmetry == "auto")
+            attempt(full, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods, all harmonics)", Vs[full.odd])
     if not found:
         raise OrbitError(f"no periodic orbit found at omega = {w}: Newton on the harmonic balance did not reach "
                          f"max|R_k| <= {tol}*|V_1| from any start ({_tried_text(tried, tol)}; "
-                         f"{time.perf_counter() - t_start:.1f} s, {_cpu_text(deadline, budget)})"
+                         f"{time.perf_counter() - t_start:.1f} s, {_cpu_text(clock)})"
                          + _diagnosis(loop, w, source, a, variant, samples, symmetry))
     lh, how, V, W, history, steps = found[0]
     if not lh.symmetric and max(abs(V[0]), float(np.max(np.abs(V[2:-1:2])))) <= SYMMETRIC_BELOW * abs(V[1]):
