@@ -174,6 +174,18 @@ def test_bad_input_is_refused():
         subharmonic_orbit(duffing(), 1.0, 2, symmetry="half-wave")
     with pytest.raises(ValueError, match="start"):
         subharmonic_orbit(duffing(), 1.0, 2, samples=64, start=np.zeros(3))
+    with pytest.raises(ValueError, match="start must be one of"):
+        subharmonic_orbit(duffing(), 1.0, 2, samples=64, start="rest")
+    with pytest.raises(ValueError, match="samples must be"):
+        subharmonic_orbit(duffing(), 1.0, 2, samples=66)
+    with pytest.raises(TypeError, match="stability"):
+        steady_states(duffing(), 1.0, stability="yes")
+    from higsym.bifurcation import check_on_orbit
+
+    with pytest.raises(TypeError, match="orbit must be a PeriodicOrbit"):
+        check_on_orbit(None)
+    with pytest.raises(ValueError, match="history"):
+        check_on_orbit(o, history=1)
 
 
 @pytest.mark.slow

@@ -426,7 +426,7 @@ class Branch:
         S1 = np.abs(self.S(1)) if self.orbits else np.zeros(0)
         a0.plot(self.omega, S1, color="C0", lw=1, label=r"$|S_1|$")
         stable = np.array([v == "attracting" for v in self.verdicts], dtype=bool)
-        if stable.size:
+        if stable.size and any(len(m) for m in self.multipliers):  # only where the multipliers were computed
             a0.plot(self.omega[stable], S1[stable], "o", color="C0", ms=3, label="attracting")
             a0.plot(self.omega[~stable], S1[~stable], "o", mfc="none", color="C3", ms=3, label="not attracting")
         if not self.symmetric:
@@ -995,7 +995,8 @@ def steady_states(loop, omega: float, ks: Any = (2, 3), source: str = "r", ampli
                   samples: int = 2048, variant: str = "paper", stability: Any = True) -> SteadyStates:
     """Every steady state found at ``omega``: the period-``T`` orbits (:func:`~higsym.orbit.periodic_orbit` from
     every start, the mirror image of an orbit without half-wave symmetry included), then the subharmonic ones of
-    period ``k*T`` for each ``k`` in ``ks`` (:func:`subharmonic_orbit` from a simulation from rest), each with its
+    period ``k*T`` for each ``k`` in ``ks`` (:func:`subharmonic_orbit` from a simulation from rest, ``k*samples/2``
+    samples per base period), each with its
     stability verdict (``stability``: ``True`` or a dict of options for the period-``T`` orbits'
     :meth:`~higsym.orbit.PeriodicOrbit.stability`; ``False``: ``"unverified"``). A subharmonic search that lands
     on the period-``T`` orbit, or fails, is reported in ``attempts``, not in ``found``.
@@ -1034,8 +1035,8 @@ def steady_states(loop, omega: float, ks: Any = (2, 3), source: str = "r", ampli
         result.attempts.append(f"period T: {len(o.tried)} starts, {1 + len(o.alternatives)} orbits")
     for kk in ks:
         try:
-            sub = subharmonic_orbit(loop, w, kk, source=source, amplitude=amplitude, samples=samples * kk // 2,
-                                    variant=variant)
+            sub = subharmonic_orbit(loop, w, kk, source=source, amplitude=amplitude,
+                                    samples=max(64, samples * kk // 8 * 4), variant=variant)
         except OrbitError as exc:
             result.attempts.append(f"period {kk}T: {exc}")
             continue
