@@ -113,7 +113,9 @@ def fused_loop() -> list[str]:
     t = np.arange(50001) * 2e-6
     for alpha, variant in ((0.1, "projection"), (0.68, "paper"), (1.0, "paper")):
         loop = pid_loop(alpha)
-        loop.simulate(t[:100], r=1.0)  # the kernels loaded
+        with warnings.catch_warnings():  # 100 samples of the step's rise: only the kernels loaded
+            warnings.simplefilter("ignore")
+            loop.simulate(t[:100], r=1.0)
         t0 = time.process_time()
         fast = loop.simulate(t, r=1.0, variant=variant, hold="zoh")
         fused = time.process_time() - t0

@@ -681,8 +681,8 @@ def full_push(buf, value):
 # ---- the stepper: one sample in one call ----------------------------------------------------------------------
 #: float slots of the stepper's state
 (S_ALPHA, S_WH, S_KH, S_H, S_C, S_IMPULSE, S_U, S_E, S_J, S_R, S_EPREV, S_JPREV, S_SLOPE, S_SCALE_E, S_SCALE_R,
- S_G1, S_G2, S_TOL_E, S_TOL_U, S_TOL_R) = range(20)
-NFS = 20
+ S_G1, S_G2, S_TOL_E, S_TOL_U, S_TOL_R, S_HP, S_HQ) = range(22)
+NFS = 22
 #: int slots: sample index, mode, paper, fallbacks, event count, status, memory kind (0 none, 1 full, 2 compressed)
 I_J, I_MODE, I_PAPER, I_FALLBACKS, I_NEV, I_STAT, I_MEM = range(7)
 NIS = 7
@@ -756,17 +756,29 @@ def stepper_step_into(e, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r, terms, i
                 nt += 1
             dJ = 0.0
             dr = 0.0
-            for i in range(nt):
-                dJ += terms[i, 0] * h ** terms[i, 1]
-            for i in range(nt):
-                dr += terms[i, 0] * terms[i, 1] * h ** (terms[i, 1] - 1)
+            if nt == 1 and j > 0:  # the kink alone: its powers of h once per stepper (the same numbers)
+                if fs[S_HP] == 0.0:
+                    p = terms[0, 1]
+                    fs[S_HP], fs[S_HQ] = h ** p, h ** (p - 1)
+                dJ += terms[0, 0] * fs[S_HP]
+                dr += terms[0, 0] * terms[0, 1] * fs[S_HQ]
+            else:
+                for i in range(nt):
+                    dJ += terms[i, 0] * h ** terms[i, 1]
+                for i in range(nt):
+                    dr += terms[i, 0] * terms[i, 1] * h ** (terms[i, 1] - 1)
             J1, r1 = J1 - dJ, r1 - dr
             if j == 0 and e_old:
                 r0 = 0.0
+        kink_only = nt == 1 and j > 0 and not fs[S_C]
         if fs[S_C]:
             terms[nt, 0], terms[nt, 1], terms[nt, 2] = fs[S_C], alpha - 1, start
             nt += 1
-        set_interval(iv, terms, nt, h, e_old, e, slope, slope, J0, J1, r0, r1, graze)
+        if kink_only:  # set_interval for the one term (C, 1 + alpha, 0) without its four powers, bit for bit
+            _set_kink_interval(iv, h, e_old, e, slope, slope, J0, J1, r0, r1, graze, terms[0, 0], terms[0, 1],
+                               fs[S_HP], fs[S_HQ])
+        else:
+            set_interval(iv, terms, nt, h, e_old, e, slope, slope, J0, J1, r0, r1, graze)
         mode = ist[I_MODE]
         if j == 0:  # the state at t0+ (an impulse's kick first)
             x = k_h * e_old
