@@ -8,7 +8,9 @@
 * :mod:`~higsym.timedomain.memory`: streaming fractional memories, full (product
   integration) and compressed (sum of exponentials);
 * :mod:`~higsym.timedomain.stepper`: the element stepped one sample at a time, for loops;
-* :mod:`~higsym.timedomain.filters`: the generalized architectures' linear filters.
+* :mod:`~higsym.timedomain.filters`: the generalized architectures' linear filters;
+* :mod:`~higsym.timedomain.blocks`: a loop's whole sample loop in one compiled call (the runners'
+  ``run_loop``: the stepper, the composites' filters, the reset runner, and the loop's state update).
 """
 
 from .events import INTEGRATOR, LOWER_GAIN, UPPER_GAIN, VARIANTS, region
