@@ -88,17 +88,28 @@ def test_the_paper_sweep_has_a_value_at_every_frequency_of_the_band(band_orbit):
 
 
 def test_a_frequency_without_an_orbit_is_diagnosed_quickly():
-    """Too few samples per period for the band's orbit: no start converges, and the error says what a short
-    simulation shows (the steady state has a mean), within a few seconds."""
+    """alpha = 0.68 at 30 rad/s (docs/orbits.md, Low frequencies): no start converges (the fine simulation start's
+    Newton converges linearly and stalls), and the error lists every start with its residual history and why it
+    gave up, the CPU spent against the budget, and what a short simulation shows (a slowly settling steady state
+    whose even harmonics are still there). The budget (1 CPU-s of Newton here) bounds the search."""
     t0 = time.perf_counter()
     with pytest.raises(OrbitError, match="Diagnosis: .*not half-wave symmetric") as info:
-        periodic_orbit(pid_loop(0.68), BAND, samples=512, starts=("df",), all_starts=False)
-    assert time.perf_counter() - t0 < 30  # about 2 s on an idle machine (docs/orbits.md)
-    # every start with its residual history and the evidence Newton gave up on, and the CPU time against the budget
+        periodic_orbit(pid_loop(0.68), 30.0, starts=("df",), all_starts=False, budget=1.0)
+    assert time.perf_counter() - t0 < 30  # about 2 s on an idle machine
     text = str(info.value)
-    assert "df: residual" in text and "simulation (100 periods, all harmonics): residual" in text
+    assert "df: residual" in text and "simulation (100 periods): residual" in text
     assert re.search(r"after \d+ iterations \([0-9.e, -]+; (not quadratic|not contracting|no descent|stalled)", text)
-    assert "of a budget of 3 CPU-s" in text
+    assert "of a budget of 1 CPU-s" in text
+
+
+def test_the_band_orbit_at_512_samples_is_found_from_the_fine_simulation_start(band_orbit):
+    """At 512 samples per period the 100-period simulation start does not lead Newton to the band's orbit; the start
+    simulated at a four times finer step does, and the orbit agrees with the 1024-sample one to the sampling's
+    error (the mean to 1e-5 of itself, S_1 to 1e-6)."""
+    o = periodic_orbit(pid_loop(0.68), BAND, samples=512, starts=("df",), all_starts=False)
+    assert "fine step" in o.start and not o.half_wave_symmetric and o.residual <= 1e-12
+    assert abs(o.mean("e") - band_orbit.mean("e")) < 1e-5 * abs(band_orbit.mean("e"))
+    assert abs(o.hosidf("e", 1) - band_orbit.hosidf("e", 1)) < 1e-6 * abs(band_orbit.hosidf("e", 1))
 
 
 @pytest.mark.slow

@@ -504,11 +504,19 @@ SYMMETRIES = ("auto", "half-wave", "none")
 SYMMETRIC_BELOW = 1e-9
 
 
-def _simulated_start(loop, lh: _LoopHarmonics, pe, periods: int) -> np.ndarray:
+#: the fine simulation start (the last fallback): its step times the loop's fastest rate, and its steps in all
+#: (the periods are as many as fit, at most :data:`ASYMMETRIC_SETTLE_PERIODS`)
+FINE_STEP, FINE_STEPS = 0.1, 400_000
+
+
+def _simulated_start(loop, lh: _LoopHarmonics, pe, periods: int, step: float = 0.4) -> np.ndarray:
     """All harmonics ``k = 0..samples/2`` of ``v`` over the last of ``periods`` periods of the loop simulated
-    from rest (the element's memory compressed)."""
+    from rest (the element's memory compressed), ``step`` times the loop's fastest time constant a step (at
+    least ``samples/2`` steps a period). The default step can settle on a spurious steady state where the
+    orbit switches many times a period (the PID loop at alpha = 1, 30 rad/s: a period-2 oscillation that a
+    four times finer step does not have, docs/orbits.md, Low frequencies)."""
     samples = pe.M
-    M = int(min(max(samples // 2, math.ceil(pe.T * loop.fastest_rate() / 0.4)), 1 << 16))
+    M = int(min(max(samples // 2, math.ceil(pe.T * loop.fastest_rate() / step)), 1 << 16))
     M += M % 2
     t = np.arange(periods * M + 1) * (pe.T / M)
     amplitude = 2 * abs(lh.R[1] if abs(lh.R[1]) else lh.D[1])
@@ -1243,6 +1251,16 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
             attempt(lh, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods)", Vs[lh.odd])
         if not found:
             attempt(full, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods, all harmonics)", Vs[full.odd])
+        if not found and (symmetry == "none" or not spent()):  # the same at a four times finer step
+            T = 2 * math.pi / w
+            M = min(max(samples // 2, math.ceil(T * loop.fastest_rate() / FINE_STEP)), 1 << 16)
+            periods = max(4, min(ASYMMETRIC_SETTLE_PERIODS, FINE_STEPS // M))
+            Vf = _simulated_start(loop, full, element, periods, FINE_STEP)
+            name = f"simulation ({periods} periods, fine step"
+            if symmetry == "auto":
+                attempt(lh, name + ")", Vf[lh.odd])
+            if not found:
+                attempt(full, name + ", all harmonics)", Vf[full.odd])
     if not found:
         raise OrbitError(f"no periodic orbit found at omega = {w}: Newton on the harmonic balance did not reach "
                          f"max|R_k| <= {tol}*|V_1| from any start ({_tried_text(tried, tol)}; "
