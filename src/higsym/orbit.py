@@ -19,14 +19,20 @@ computes that orbit without simulating the transient:
 * Newton's method on ``R(V) = V - F + G*W(V)`` with the map's Jacobian: the exact
   linearization for the HIGS family (each integrator stretch's start moves with ``v``), dense
   over all harmonics, so the iteration converges quadratically; finite differences for other
-  elements. Steps are halved while the residual grows.
+  elements. Steps are halved while the residual grows. The linear systems are solved by GMRES
+  preconditioned on the harmonics the loop feeds back strongly (a dense factorization where that
+  does not pay), a step that contracted well is followed by a chord step on the same Jacobian, and
+  the dense algebra runs on one BLAS thread (:data:`BLAS_THREADS`). A start is given up on evidence
+  (the residual not contracting, no descent, :data:`JACOBIANS` spent) and the whole search on a CPU
+  budget (``budget``, :data:`BUDGET`), so a frequency without an orbit is diagnosed in seconds.
 
 Uniqueness: each start (``"df"``: the describing-function solution; ``"gain"``: the element
 replaced by its gain mode; ``"integrator"``: by its integrator mode; ``"simulation"``: the loop's
 own transient from rest) is iterated; the distinct converged orbits are reported in
 :attr:`PeriodicOrbit.alternatives`. Where the switching sequence of the orbit differs from the
 describing-function input's (many switches per period, at low frequencies), Newton from the
-describing function may stall; the simulation start then lands in the orbit's basin. Where no
+describing function may stall; the simulation start then lands in the orbit's basin (and, last, the
+same simulation at a four times finer step, docs/orbits.md, Low frequencies). Where no
 half-wave symmetric orbit converges (``symmetry="auto"``), every harmonic is solved for, the mean
 and the even ones included (the PID loop's transition band, docs/orbits.md); subharmonic orbits
 are not sought. No converged start raises :class:`OrbitError` with the residuals, the starts tried
@@ -229,9 +235,11 @@ def _jacobian(element, lh: _LoopHarmonics, V: np.ndarray, block: np.ndarray):
 #: with a fallback to come, Newton gives up from the third step on when a step does not shrink the residual by this
 QUICK_RATIO = 0.3
 #: every start: Newton gives up when :data:`CONTRACTION_STEPS` steps together have not shrunk the residual by
-#: :data:`CONTRACTION` (a converging Newton shrinks it by orders of magnitude in three steps; the damped steps of a
-#: start outside the basin shrink it by a few per cent each), unless it is within 100 times the tolerance
-CONTRACTION, CONTRACTION_STEPS = 0.5, 3
+#: this (a converging Newton shrinks it by orders of magnitude in three steps, its damped first steps by 0.3 to 0.7
+#: each; a start outside the basin by a few per cent a step), unless it is within 100 times the tolerance
+CONTRACTION = 0.5
+#: the steps over which :data:`CONTRACTION` is asked for
+CONTRACTION_STEPS = 3
 #: the work budget of one start: at most this many Jacobians (each with its factorization), the cost that grows
 #: with the number of switches and harmonics; ``budget=`` of :func:`periodic_orbit` selects another
 JACOBIANS = 12
@@ -504,9 +512,10 @@ SYMMETRIES = ("auto", "half-wave", "none")
 SYMMETRIC_BELOW = 1e-9
 
 
-#: the fine simulation start (the last fallback): its step times the loop's fastest rate, and its steps in all
-#: (the periods are as many as fit, at most :data:`ASYMMETRIC_SETTLE_PERIODS`)
-FINE_STEP, FINE_STEPS = 0.1, 400_000
+#: the fine simulation start (the last fallback): its step times the loop's fastest rate
+FINE_STEP = 0.1
+#: the fine simulation start's steps in all (its periods as many as fit, at most :data:`ASYMMETRIC_SETTLE_PERIODS`)
+FINE_STEPS = 400_000
 
 
 def _simulated_start(loop, lh: _LoopHarmonics, pe, periods: int, step: float = 0.4) -> np.ndarray:
@@ -1138,7 +1147,8 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
         When no start converges: try ``"simulation"`` (and, with ``symmetry="half-wave"``,
         continuation from the describing-function problem, the harmonics fed back gradually:
         slow) before giving up or, with ``symmetry="auto"``, looking for an orbit without
-        half-wave symmetry.
+        half-wave symmetry; last (``symmetry`` ``"auto"`` or ``"none"``), both from a
+        simulation at a four times finer step (:data:`FINE_STEP`).
     symmetry : {"auto", "half-wave", "none"}
         ``"half-wave"``: only half-wave symmetric orbits (odd harmonics; the element is odd and
         the drive antisymmetric); ``"none"``: every harmonic, the mean and the even ones
