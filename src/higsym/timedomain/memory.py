@@ -21,6 +21,7 @@ both memories below are exact for that interpolant up to the stated error.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -129,13 +130,23 @@ def exponential_sum(nu: float, tau_min: float, tau_max: float, rel_tol: float = 
     """Rates ``lam`` and weights ``w`` with ``|sum w*exp(-lam*tau) - tau**(nu-1)/Gamma(nu)|`` below
     ``rel_tol`` times the kernel on ``[tau_min, tau_max]``; returns ``(lam, w, measured error)``.
 
+    The fit (4000 kernel values against each trial sum, about 10 ms) is kept per process for the
+    64 argument sets used last (a step study and both variants of a loop ask for the same memory
+    again); the arrays returned are copies.
+
     Examples
     --------
     >>> lam, w, err = exponential_sum(0.4, 1e-4, 1e2)
     >>> bool(err < 1e-10), lam.size < 200
     (True, True)
     """
-    nu = float(nu)
+    lam, w, err = _exponential_sum(float(nu), float(tau_min), float(tau_max), float(rel_tol), int(points))
+    return lam.copy(), w.copy(), err
+
+
+@functools.lru_cache(maxsize=64)
+def _exponential_sum(nu: float, tau_min: float, tau_max: float, rel_tol: float, points: int):
+    """:func:`exponential_sum` itself (cached)."""
     c = math.sin(math.pi * nu) / math.pi
     taus = np.geomspace(tau_min, tau_max, points)
     exact = np.exp((nu - 1) * np.log(taus)) * reciprocal_gamma(nu)
