@@ -307,3 +307,44 @@ def test_compiled_reset_steady_state_is_the_simulated_one(row):
     assert np.array_equal(wa, wb) and np.array_equal(ma, mb) and ja == jb
     assert a.steady_state_change == b.steady_state_change or (np.isnan(a.steady_state_change)
                                                              and np.isnan(b.steady_state_change))
+
+
+def _lead_run_loop(self, feed):
+    """A CgLp lead runner's run_loop (higsym.cglp._LeadRunner) as its module would write it with Block.set_lead."""
+    from higsym.timedomain import blocks
+
+    inner = getattr(self.core, "kernel_block", None)
+    if not _kernels.ENABLED or inner is None or inner() is None:
+        return None
+
+    def make():
+        b = inner()
+        b.set_lead(self.a, self.lp)
+        return b
+
+    return blocks.drive(make, feed, first=self if self.core.j == 0 else None)
+
+
+@pytest.mark.parametrize("alpha", [0.68, 1.0])
+def test_a_lead_behind_a_composite_and_the_compiled_periodic_steady_state(alpha, monkeypatch):
+    """The kernel's lead stage (a CgLp's a*w + (1 - a)*LP(w)) is the lead runner's step, bit for bit, and
+    periodic_steady_state is SimulatedPeriodicMap.steady_state (samples, modes, convergence record)."""
+    from higsym import cglp
+    from higsym.periodic import SimulatedPeriodicMap
+    from higsym.timedomain.blocks import LoopFeed, periodic_steady_state
+
+    C = cglp.higs_cglp(alpha, 1.0)
+    v = np.sin(np.arange(3000) * (2 * np.pi / 256)) + 0.2
+    ref = C.runner(2 * np.pi / 256, v.size)
+    w_ref = np.array([ref.step(x) for x in v])
+    monkeypatch.setattr(cglp._LeadRunner, "run_loop", _lead_run_loop, raising=False)
+    r = C.runner(2 * np.pi / 256, v.size)
+    feed = LoopFeed.open_loop(v)
+    assert r.run_loop(feed) == v.size and np.array_equal(feed.w, w_ref) and r.state() == ref.state()
+    pm = SimulatedPeriodicMap(C, 1.0, 128, "paper", 60)
+    u = np.sin(np.arange(128) * (2 * np.pi / 128))
+    w, mode, jumps, change = periodic_steady_state(C, C.runner(pm.T / 128, 60 * 128 + 1), u, 60, pm.T / 128)
+    monkeypatch.setattr(cglp._LeadRunner, "run_loop", None)
+    w2, mode2, jumps2 = pm.steady_state(u)
+    assert np.array_equal(w, w2) and np.array_equal(mode, mode2) and jumps == jumps2 == []
+    assert change == pm.steady_state_change

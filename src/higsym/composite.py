@@ -129,8 +129,9 @@ class CompositeRunner:
         self.j += 1
         return w
 
-    def _block(self) -> Block | None:
-        """The runner laid out for the fused sample loop, or ``None`` when a part has no compiled form."""
+    def kernel_block(self) -> Block | None:
+        """The runner laid out for the fused sample loop (:class:`~higsym.timedomain.blocks.Block`), or ``None``
+        when a part has no compiled form; a runner built around this one (a lead behind it) adds its part."""
         b = Block.of_core(self.core)
         if b is None:
             return None
@@ -157,9 +158,9 @@ class CompositeRunner:
         >>> a.run_loop(feed), bool(np.array_equal(feed.w, [b.step(x) for x in v]))
         (500, True)
         """
-        if not K.ENABLED or self._block() is None:
+        if not K.ENABLED or self.kernel_block() is None:
             return None
-        return drive(self._block, feed, first=self if self.j == 0 else None)
+        return drive(self.kernel_block, feed, first=self if self.j == 0 else None)
 
     def state(self) -> dict:
         """The core's state and the order-1 filters' outputs (``"after"``, ``"parallel"``)."""

@@ -364,24 +364,11 @@ class CompiledSteadyState(SimulatedPeriodicMap):
             return super().steady_state(v, upto)
         M, h = self.M, self.T / self.M
         runner = self.element.runner(h, self.max_periods * M + 1, variant=self.variant)
-        v = np.ascontiguousarray(v, dtype=float)
-        w_prev = None
-        scale = max(float(np.max(np.abs(v))), 1e-300)
-        for p in range(self.max_periods):
-            feed = B.LoopFeed.open_loop(v, jumps=True)
-            done = runner.run_loop(feed)
-            w = feed.w
-            if done < M or not math.isfinite(w[M - 1]):
-                j = done - 1
-                _params.finite_output(self.element, float(w[j]), (p * M + j) * h, float(v[j]))
-            at = np.flatnonzero(feed.jump_theta >= 0)
-            jumps = [(int(j), float(feed.jump_theta[j]), float(feed.jump_size[j])) for j in at]
-            if w_prev is not None:
-                self.steady_state_change = float(np.max(np.abs(w - w_prev)) / max(float(np.max(np.abs(w))), scale))
-                if self.steady_state_change <= 1e-13:
-                    break
-            w_prev = w
-        return w, feed.mode, jumps
+        out = B.periodic_steady_state(self.element, runner, v, self.max_periods, h)
+        if out is None:  # pragma: no cover - the reset runner always offers run_loop with numba
+            return super().steady_state(v, upto)
+        w, mode, jumps, self.steady_state_change = out
+        return w, mode, jumps
 
 
 class ResetElement(ElementBase):

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _params
 from . import _kernels as K
 from ._kernels import _jit
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U
@@ -41,9 +42,10 @@ CORE_HIGS, CORE_RESET = 1, 2
 #: filter codes of :func:`run_block` (0: no filter)
 FILTER_NONE, FILTER_IDENTITY, FILTER_ORDER1, FILTER_COMPRESSED, FILTER_FULL = 0, 1, 2, 3, 4
 #: the composite's float slots: weight, parallel gain, step, the impulses into the filters and their corners,
-#: the runner's sample counter (read and written back)
-C_WEIGHT, C_GAIN, C_H, C_AFTER_IMPULSE, C_AFTER_WR, C_PAR_IMPULSE, C_PAR_WR, C_J = range(8)
-NC = 8
+#: the runner's sample counter (read and written back), a lead's high-frequency gain ``a`` behind it all
+#: (``w -> a*w + (1 - a)*LP(w)``, :meth:`Block.set_lead`)
+C_WEIGHT, C_GAIN, C_H, C_AFTER_IMPULSE, C_AFTER_WR, C_PAR_IMPULSE, C_PAR_WR, C_J, C_LEAD_A = range(9)
+NC = 9
 #: an order-1 filter's slots: output, last input, started, and its update's coefficients
 F_Y, F_X, F_STARTED, F_E, F_A, F_B = range(6)
 NF = 6
@@ -201,10 +203,11 @@ def _filter_full(kind, f):
 
 
 @_jit
-def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, Phi, X, KX, g_w, l_w, c_v, z_v, w, mode,
-              jt, js, j0, v, w_prev, rel_e, rel_u, rel_r):
+def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, lkind, lf, Phi, X, KX, g_w, l_w, c_v, z_v,
+              w, mode, jt, js, j0, v, w_prev, rel_e, rel_u, rel_r):
     """Samples ``j0 ..`` of the loop (:class:`LoopFeed`) with the runner ``w = after(weight*core(v)) +
-    gain*parallel(v)`` (module docstring; a bare core has weight 1, no filters, gain 0).
+    gain*parallel(v)`` (module docstring; a bare core has weight 1, no filters, gain 0), and where
+    ``lkind`` is a filter, the lead ``a*w + (1 - a)*lead(w)`` behind it (``a = cp[C_LEAD_A]``).
 
     ``v`` is the element's input at ``j0``, ``w_prev`` its output at ``j0 - 1``. ``jt``, ``js``: where
     they have a slot per sample, a reset core's jump in the interval that ends at each sample
@@ -220,8 +223,8 @@ def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, Phi, X, 
     >>> cp = np.zeros(NC); cp[C_WEIGHT] = 1.0
     >>> no = np.zeros(1)
     >>> j, status, _, _ = run_block(CORE_RESET, rs, np.zeros(K.NIS, np.int64), no, no, np.zeros(1, np.int64), cp,
-    ...     0, no, 0, no, feed.Phi, feed.X, feed.KX, feed.g_w, feed.l_w, feed.c_v, feed.z_v, feed.w, feed.mode,
-    ...     no, no, 0, 1.0, 0.0, 0.0, 0.0, 0.0)
+    ...     0, no, 0, no, 0, no, feed.Phi, feed.X, feed.KX, feed.g_w, feed.l_w, feed.c_v, feed.z_v, feed.w,
+    ...     feed.mode, no, no, 0, 1.0, 0.0, 0.0, 0.0, 0.0)
     >>> int(j), int(status), feed.w.tolist()
     (3, 0, [0.0, 0.5, -0.125])
     """
@@ -263,6 +266,11 @@ def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, Phi, X, 
                 wj += gain * v
         elif gain:
             wj += gain * v
+        if lkind != FILTER_NONE:
+            if _filter_full(lkind, lf):
+                return j, FILTER_FULL_STATUS, v, w_prev
+            la = cp[C_LEAD_A]
+            wj = la * wj + (1 - la) * _push_filter(lkind, lf, wj)
         cp[C_J] += 1.0
         w[j] = wj
         mode[j] = m
@@ -300,8 +308,8 @@ class Block:
         self.fs, self.ist, self.mem, self.ev_t, self.ev_m = _NO, _NO_INT, _NO, _NO, _NO_INT
         self.cp = np.zeros(NC)
         self.cp[C_WEIGHT] = 1.0
-        self.akind = self.pkind = FILTER_NONE
-        self.af = self.pf = _NO
+        self.akind = self.pkind = self.lkind = FILTER_NONE
+        self.af = self.pf = self.lf = _NO
         self.stepper = self.reset = self.counter = None
         self.filters: list = []
 
@@ -345,6 +353,17 @@ class Block:
         else:
             self.pkind, self.pf = kind, f
             self.cp[C_PAR_IMPULSE], self.cp[C_PAR_WR] = impulse, stream.omega_r
+        if kind == FILTER_ORDER1:
+            self.filters.append((stream, f))
+        return True
+
+    def set_lead(self, a: float, stream) -> bool:
+        """The lead ``a*w + (1 - a)*stream(w)`` behind the runner's output (``stream`` an order-1
+        :class:`~higsym.timedomain.filters.StreamingLowPass`; a CgLp's lead, :mod:`higsym.cglp`)."""
+        kind, f = stream.kernel_filter()
+        if kind is None:
+            return False
+        self.lkind, self.lf, self.cp[C_LEAD_A] = kind, f, float(a)
         if kind == FILTER_ORDER1:
             self.filters.append((stream, f))
         return True
@@ -398,9 +417,9 @@ def drive(make_block, feed: LoopFeed, first=None, element: str = "the element") 
     try:
         while True:
             j, status, v, w_prev = run_block(b.core, b.fs, b.ist, b.mem, b.ev_t, b.ev_m, b.cp, b.akind, b.af,
-                                             b.pkind, b.pf, feed.Phi, feed.X, feed.KX, feed.g_w, feed.l_w, feed.c_v,
-                                             feed.z_v, feed.w, feed.mode, feed.jump_theta, feed.jump_size, j, v,
-                                             w_prev, REL_TOL_E, REL_TOL_U, REL_TOL_R)
+                                             b.pkind, b.pf, b.lkind, b.lf, feed.Phi, feed.X, feed.KX, feed.g_w,
+                                             feed.l_w, feed.c_v, feed.z_v, feed.w, feed.mode, feed.jump_theta,
+                                             feed.jump_size, j, v, w_prev, REL_TOL_E, REL_TOL_U, REL_TOL_R)
             j = int(j)
             if status == K.OK:
                 return j
@@ -418,5 +437,51 @@ def drive(make_block, feed: LoopFeed, first=None, element: str = "the element") 
         b.store()
 
 
+def periodic_steady_state(element, runner, v: np.ndarray, max_periods: int, h: float):
+    """The periodic steady state of ``runner`` for the samples ``v`` of one period, a period per compiled call
+    (the runner's ``run_loop`` on :meth:`LoopFeed.open_loop`): periods until the output's last two agree to
+    ``1e-13`` of its magnitude, at most ``max_periods``, as
+    :meth:`higsym.periodic.SimulatedPeriodicMap.steady_state` does it sample by sample, with the same
+    numbers. Returns ``(w, mode, jumps, change)`` (``jumps`` as there: ``(j, theta, size)``; ``change``
+    the last two periods' difference), or ``None`` when the runner has no ``run_loop`` or declines it.
+
+    Examples
+    --------
+    >>> from higsym.reset import CleggIntegrator
+    >>> v = np.sin(np.arange(64) * (2 * np.pi / 64))
+    >>> el = CleggIntegrator()
+    >>> w, mode, jumps, change = periodic_steady_state(el, el.runner(0.1, 10**4), v, 400, 2 * np.pi / 64)
+    >>> len(jumps), change
+    (2, 0.0)
+    """
+    run_loop = getattr(runner, "run_loop", None)
+    if run_loop is None:
+        return None
+    v = np.ascontiguousarray(v, dtype=float)
+    M = v.size
+    w_prev, change = None, math.nan
+    scale = max(float(np.max(np.abs(v))), 1e-300)
+    for p in range(max_periods):
+        feed = LoopFeed.open_loop(v, jumps=True)
+        done = run_loop(feed)
+        if done is None:
+            if p:  # pragma: no cover - a runner that took a period takes the next
+                raise RuntimeError(f"{element!r}: run_loop declined after {p} periods")
+            return None
+        w = feed.w
+        if done < M or not math.isfinite(w[M - 1]):
+            j = done - 1
+            _params.finite_output(element, float(w[j]), (p * M + j) * h, float(v[j]))
+        at = np.flatnonzero(feed.jump_theta >= 0)
+        jumps = [(int(j), float(feed.jump_theta[j]), float(feed.jump_size[j])) for j in at]
+        if w_prev is not None:
+            change = float(np.max(np.abs(w - w_prev)) / max(float(np.max(np.abs(w))), scale))
+            if change <= 1e-13:
+                break
+        w_prev = w
+    return w, feed.mode, jumps, change
+
+
 __all__ = ["Block", "CORE_HIGS", "CORE_RESET", "FILTER_COMPRESSED", "FILTER_FULL", "FILTER_IDENTITY",
-           "FILTER_NONE", "FILTER_ORDER1", "LoopFeed", "drive", "exp_step", "feedback", "reset_step", "run_block"]
+           "FILTER_NONE", "FILTER_ORDER1", "LoopFeed", "drive", "exp_step", "feedback", "periodic_steady_state",
+           "reset_step", "run_block"]
