@@ -241,7 +241,8 @@ CONTRACTION = 0.5
 #: the steps over which :data:`CONTRACTION` is asked for
 CONTRACTION_STEPS = 3
 #: the work budget of one start: at most this many Jacobians (each with its factorization), the cost that grows
-#: with the number of switches and harmonics; ``budget=`` of :func:`periodic_orbit` selects another
+#: with the number of switches and harmonics (``budget=`` of :func:`_newton`; the CPU budget of a whole search is
+#: :data:`BUDGET`)
 JACOBIANS = 12
 #: a step shrinking the residual by this reuses its Jacobian's factorization for the next (a chord step, kept
 #: when it shrinks the residual by :data:`CHORD_RATIO` too; otherwise the Jacobian is taken anew)
@@ -1614,7 +1615,8 @@ def closed_loop_hosidf(loop, omega: Any, n_max: int = 101, source: str = "r", am
     options for :meth:`PeriodicOrbit.stability` (with fractional memory about 3-10 s a frequency):
     ``stable[j]`` is then its verdict, ``"attracting"``, ``"unstable"`` or ``"marginal"``
     (``"no orbit"`` where none was found); :meth:`ClosedLoopHOSIDF.plot` marks the frequencies
-    whose orbit is unstable, marginal, unverified or not half-wave symmetric.
+    whose orbit is unstable, marginal, unverified or not half-wave symmetric. ``budget``: the CPU
+    seconds of Newton's iterations each frequency's search may spend (:func:`periodic_orbit`).
 
     Raises
     ------
