@@ -20,6 +20,7 @@ import pytest
 
 from higsym.bifurcation import Branch, PolynomialElement, continue_orbit, steady_states, subharmonic_orbit
 from higsym.loop import Loop, pid_loop
+from higsym.orbit import PeriodicOrbit, periodic_orbit
 
 s = ct.tf("s")
 BAND = float(np.logspace(np.log10(50.0), 4, 40)[3])  # 75.157 rad/s, docs/orbits.md
@@ -211,3 +212,35 @@ def test_check_on_orbit_with_fractional_memory_agrees_to_1e6_and_approaches_at_t
     assert abs(c.step_order - 2) < 0.2
     st = o.stability(steps_per_period=400, history=100)
     assert abs(c.approach - st.largest) < 0.15 * st.largest, (c.approach, st.largest)
+
+
+def test_symmetry_breaking_pitchfork_of_the_double_well_oscillator():
+    """y'' + 0.2 y' - y + y^3 = sin(omega t) (a double well): the symmetric cross-well orbit, followed down from
+    1 rad/s, regains stability through a multiplier +1 with omega going on (a pitchfork), then folds. Independent
+    check: the orbits without half-wave symmetry, solved on every harmonic from a start with a mean and followed
+    in omega, meet the symmetric branch at the located pitchfork (their mean passes through 0 there, as
+    sqrt(omega - omega_pf): the pair +-S_0)."""
+    loop = Loop(1 / (s**2 + 0.2 * s + 1), PolynomialElement(c3=1.0), parallel=-2.0)
+    o = loop.periodic_orbit(1.0, source="d", samples=128, starts=("df",), all_starts=False, symmetry="half-wave")
+    b = continue_orbit(o, 0.84, ds=0.05, ds_max=0.1, stability=True, max_points=25)
+    assert b.symmetric and [e.kind for e in b.events][:2] == ["pitchfork", "fold"]
+    pf, fold = b.events[0], b.events[1]
+    assert abs(pf.multiplier - 1) < 1e-3 and pf.tolerance < 1e-5 and fold.omega < pf.omega
+    upper = np.flatnonzero((b.d_omega < 0) & (b.omega > 1.01 * pf.omega))
+    sym = b.orbits[int(upper[-1])]  # the symmetric orbit just above the pitchfork (unstable there)
+    assert b.verdicts[int(upper[-1])] == "unstable"
+    V = sym.harmonics["v"].copy()
+    V[0] += 0.3 * abs(V[1])  # a mean and a second harmonic: off the symmetric orbit
+    V[2] += 0.3 * abs(V[1])
+    start = PeriodicOrbit(loop=loop, omega=sym.omega, source="d", amplitude=1.0, variant="paper", samples=128,
+                          harmonics={"v": V}, t=np.zeros(0), signals={}, mode=np.zeros(0), half_wave_symmetric=False)
+    asym = periodic_orbit(loop, sym.omega, source="d", samples=128, starts=(start,), all_starts=False, fallback=False)
+    assert not asym.half_wave_symmetric and abs(asym.mean("e")) > 1e-2
+    a = continue_orbit(asym, 0.8, ds=0.01, ds_max=0.02, max_points=40)
+    turn = [e for e in a.events if e.kind == "fold"]  # omega(s) is least where the pair meets the symmetric branch
+    assert len(turn) == 1 and abs(turn[0].omega - pf.omega) < 1e-4 * pf.omega
+    m, w = a.mean(), a.omega
+    assert m[0] * m[-1] < 0  # through zero mean
+    near = (np.abs(m) > 0.005) & (np.abs(m) < 0.05)
+    slope = m[near] ** 2 / (w[near] - pf.omega)  # mean**2 proportional to omega - omega_pf
+    assert np.ptp(slope) < 0.1 * np.mean(slope)
