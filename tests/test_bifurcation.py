@@ -57,7 +57,7 @@ def one_harmonic_folds():
 @pytest.fixture(scope="module")
 def duffing_branch():
     o = duffing().periodic_orbit(1.2, source="d", samples=64, starts=("df",), all_starts=False)
-    return continue_orbit(o, 4.0, ds=0.05, ds_max=0.3, stability=True)
+    return continue_orbit(o, 4.0, ds=0.05, ds_max=0.3, stability={"steps_per_period": 1000})
 
 
 def test_duffing_folds_agree_with_the_one_harmonic_balance_and_the_simulated_multipliers(duffing_branch):
