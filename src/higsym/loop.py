@@ -493,12 +493,27 @@ def settling_time(t: np.ndarray, y: np.ndarray, final: float, band: float = 0.02
     return float(t[i] + (t[i + 1] - t[i]) * (y0 - level) / (y0 - y1))
 
 
+#: the last discretizations (:func:`_discretize`): ``expm``'s matrix, by the matrices' bytes and the step
+_DISCRETIZED: dict = {}
+
+
 def _discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(Phi, Gamma, Lambda)``: ``x+ = Phi x + Gamma u_j + Lambda s_j`` for ``u = u_j + (t - t_j)*s_j``."""
+    """``(Phi, Gamma, Lambda)``: ``x+ = Phi x + Gamma u_j + Lambda s_j`` for ``u = u_j + (t - t_j)*s_j``.
+
+    The matrix exponential is kept for the 32 matrices and steps used last (a step study, both
+    variants and every element in the same linear parts ask for it again); each call returns views
+    of a fresh copy, laid out as without the cache."""
     n, m = A.shape[0], B.shape[1]
-    M = np.zeros((n + 2 * m, n + 2 * m))
-    M[:n, :n], M[:n, n:n + m], M[n:n + m, n + m:] = A * h, B * h, np.eye(m)
-    E = expm(M)
+    key = (A.shape, B.shape, A.tobytes(), B.tobytes(), float(h))
+    E = _DISCRETIZED.get(key)
+    if E is None:
+        M = np.zeros((n + 2 * m, n + 2 * m))
+        M[:n, :n], M[:n, n:n + m], M[n:n + m, n + m:] = A * h, B * h, np.eye(m)
+        E = expm(M)
+        if len(_DISCRETIZED) >= 32:
+            _DISCRETIZED.pop(next(iter(_DISCRETIZED)))
+        _DISCRETIZED[key] = E
+    E = E.copy()
     return E[:n, :n], E[:n, n:n + m], E[:n, n + m:] * h
 
 
