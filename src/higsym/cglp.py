@@ -49,6 +49,7 @@ from .linear import control
 from .loop import Loop, pid_loop
 from .periodic import FilteredPeriodicMap
 from .reset import GFORE, CleggIntegrator, ResetElement, check_reset_ratio
+from .timedomain import _kernels, blocks
 from .timedomain.filters import StreamingLowPass
 
 
@@ -147,6 +148,18 @@ class _LeadRunner:
     def step(self, v: float) -> float:
         w = self.core.step(v)
         return self.a * w + (1 - self.a) * self.lp.push(w)
+
+    def run_loop(self, feed):
+        inner = getattr(self.core, "kernel_block", None)
+        if not _kernels.ENABLED or inner is None or inner() is None:
+            return None
+
+        def make():
+            b = inner()
+            b.set_lead(self.a, self.lp)
+            return b
+
+        return blocks.drive(make, feed, first=self if self.core.j == 0 else None)
 
     def state(self) -> dict:
         state = dict(self.core.state())

@@ -11,7 +11,9 @@ mode, ``"gain"`` or ``"integrator"``, for the solver's starts; ``None`` where it
 ``linear`` (the response at ``k*omega`` for a linear element, else ``None``), ``last`` (the
 simulated core output ``w``, its ``mode`` and ``switches`` of the last call) and
 ``state_at(index, V, W)`` (the element's state on the orbit at sample ``index``, as its runner
-takes it).
+takes it) and ``odd`` (``True`` when the element is odd, ``w(-v) = -w(v)``, so that a half-wave
+antisymmetric input gives a half-wave antisymmetric output; ``None`` where the map does not know: the
+orbit solver then checks it numerically, :func:`higsym.orbit.periodic_orbit`).
 
 * :class:`HIGSPeriodicMap`: the fractional-order HIGS, exact. Its periodic steady state for the
   band-limited input is the event-driven simulator (:func:`higsym.timedomain.simulator.simulate`,
@@ -40,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._params import finite_output
+from .timedomain.blocks import periodic_steady_state
 from .timedomain.operators import PeriodicSignal
 from .timedomain.simulator import _grid_data, _run
 
@@ -89,6 +92,8 @@ class HIGSPeriodicMap:
     """
 
     linear = None
+    #: the regions and both variants are symmetric under ``(v, u) -> (-v, -u)``
+    odd = True
 
     def __init__(self, alpha: float, omega_h: float, k_h: float, omega: float, samples: int, variant: str):
         self.alpha, self.omega_h, self.k_h = float(alpha), float(omega_h), float(k_h)
@@ -279,6 +284,11 @@ class FilteredPeriodicMap:
     def last(self):
         return self.core.last
 
+    @property
+    def odd(self):
+        """The core's ``odd`` (the filters are linear)."""
+        return getattr(self.core, "odd", None)
+
     def __call__(self, V: np.ndarray) -> np.ndarray:
         V = np.asarray(V, dtype=complex)
         return self.after * self.weight * self.core(V) + self.beside * V
@@ -315,6 +325,7 @@ class LinearPeriodicMap:
     """
 
     last = None
+    odd = True
 
     def __init__(self, linear: np.ndarray, omega: float, samples: int, variant: str):
         self.linear = np.asarray(linear, dtype=complex)
@@ -383,6 +394,10 @@ class SimulatedPeriodicMap:
         sample ``j``); with ``upto``, the runner's state at sample ``upto`` instead."""
         M, h = self.M, self.T / self.M
         runner = self.element.runner(h, self.max_periods * M + 1, variant=self.variant)
+        out = periodic_steady_state(self.element, runner, v, self.max_periods, h) if upto is None else None
+        if out is not None:  # a period per compiled call (the runner's run_loop): the same numbers
+            w, mode, jumps, self.steady_state_change = out
+            return w, mode, jumps
         w_prev = None
         scale = max(float(np.max(np.abs(v))), 1e-300)
         for p in range(self.max_periods):
@@ -453,6 +468,11 @@ class SimulatedPeriodicMap:
             B[:, i] = (D[0] + 1j * D[1]) / 2
         self._V, self.last = V0, last
         return A, B
+
+    @property
+    def odd(self):
+        """The element's ``odd`` (:class:`~higsym.element.ElementBase`: ``None``, not known)."""
+        return getattr(self.element, "odd", None)
 
     def gain_bound(self, ks: np.ndarray) -> np.ndarray:
         """The upper end of the element's sector (1 where it declares none, or an infinite one)."""
