@@ -61,6 +61,7 @@ from ._params import check_integer
 from ._version import __version__
 from .closedloop import PIDParameters, proper_pd_step
 from .model import ALPHAS, FractionalHIGS
+from .orbit import _blas_libraries, _blas_threads
 from .tables import harmonic_table, simple_table
 from .verification import combine, verify_point
 
@@ -491,6 +492,21 @@ def _warm(_: int) -> int:
     return 0
 
 
+#: BLAS threads in each process of a run (the workers, the notebooks' kernels they start, this process's
+#: figures): the run is parallel across processes, one per core, and OpenBLAS's own threads beside them only
+#: spin (measured: the PID rows 17-19 -> 14.9 CPU-s, the reset task 22 -> 15.7 on a loaded 2-core machine);
+#: the results are the same to rounding
+BLAS_THREADS = 1
+
+
+def _one_blas_thread() -> None:
+    """A worker's set-up (:data:`BLAS_THREADS`): this process's BLAS and, through the environment, that of the
+    kernels it starts for the notebooks."""
+    os.environ["OPENBLAS_NUM_THREADS"] = os.environ["OMP_NUM_THREADS"] = str(BLAS_THREADS)
+    for setter in _blas_libraries():
+        setter(BLAS_THREADS)
+
+
 def _text_hash(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -604,7 +620,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
 
     def make_pool():
         nonlocal pool
-        pool = ProcessPoolExecutor(max_workers=workers)
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_one_blas_thread)
         list(pool.map(_warm, range(workers)))  # every worker forked now, from the thread that asks first
         return pool
 
@@ -614,6 +630,8 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
     ver_jobs: list = []
     nb_jobs: list = []
     reset_job = None
+    blas = _blas_threads(BLAS_THREADS)  # this thread's figures and tables, as in the workers
+    blas.__enter__()
     try:
         errata_job = None
         if not folder.finished("errata") and store.get(("errata",)) is None:
@@ -859,6 +877,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
         run(cl_title, closed_loop, " (in the workers from the start)")
         run(reset_title, reset_control, " (in the workers)")
     finally:
+        blas.__exit__(None, None, None)
         sched.close()
         if pool is not None:
             pool.shutdown(wait=False, cancel_futures=True)
