@@ -4,9 +4,15 @@ import shutil
 import tempfile
 from pathlib import Path
 
-import pytest
-from hypothesis import HealthCheck, settings
-from hypothesis.configuration import set_hypothesis_home_dir
+# one BLAS thread in every process of the session (the xdist workers, one per core, and the subprocesses and
+# notebook kernels they start): the suite is parallel across processes, and OpenBLAS's own threads beside them
+# only spin (as in `higsym reproduce`, higsym.reproduce.BLAS_THREADS). Set before numpy is first imported here;
+# OPENBLAS_NUM_THREADS=... in the environment still wins
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis.configuration import set_hypothesis_home_dir  # noqa: E402
 
 # hypothesis's caches (its unicode tables) in the temporary folder, not .hypothesis/ in the working tree
 set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "higsym-hypothesis")
