@@ -281,3 +281,51 @@ def test_a_low_frequency_orbit_at_the_rounding_floor_is_reported_not_certified()
     text = str(info.value)
     assert "within 100 times the tolerance" in text and "not contracting" in text
     assert "Diagnosis:" in text and "half-wave symmetric" in text.split("Diagnosis:")[1]
+
+
+# --- half-wave symmetry only for odd elements ------------------------------------------------------------------
+
+def quadratic_loop():
+    """``y'' + 0.02 y' + 2 y - y^2 + y^3 = 0.5 sin(omega t)``: the element ``v^2 + v^3`` is not odd."""
+    from higsym.bifurcation import PolynomialElement
+
+    return Loop(1 / (s**2 + 0.02 * s + 1), PolynomialElement(c2=1.0, c3=1.0), parallel=1.0)
+
+
+def test_a_non_odd_element_gets_every_harmonic_and_half_wave_symmetry_is_refused():
+    """``w = v^2 + v^3`` turns a sinusoid into a mean and even harmonics: the default search must not return a
+    half-wave symmetric orbit (odd harmonics only, the even ones never balanced) but the orbit on every harmonic,
+    the one ``symmetry="none"`` finds, with no mirror image (the loop is not odd)."""
+    loop = quadratic_loop()
+    options = dict(source="d", amplitude=0.5, samples=64)
+    auto = periodic_orbit(loop, 2.2, **options)
+    none = periodic_orbit(loop, 2.2, symmetry="none", **options)
+    assert not auto.half_wave_symmetric and auto.alternatives == [] and "not odd" in auto.notes[0]
+    for name in ("v", "w", "y"):
+        assert np.max(np.abs(auto.harmonics[name] - none.harmonics[name])) <= 1e-10 * abs(none.harmonics[name][1])
+    H = auto.harmonics
+    assert abs(H["y"][0]) > 1e-2 * abs(H["y"][1]) and abs(H["y"][2]) > 1e-3 * abs(H["y"][1])
+    # the balance holds on every harmonic, the mean included: y'' + 0.02 y' + y = d + u with u = w + v, v = -y
+    k = np.arange(16)
+    d = np.zeros(k.size, dtype=complex)
+    d[1] = 0.5 / 2j
+    lhs = (1 - (k * 2.2) ** 2 + 0.02j * k * 2.2) * H["y"][k]
+    assert np.max(np.abs(H["v"][k] + H["y"][k])) <= 1e-11 * abs(H["v"][1])  # to the tolerance solved to
+    assert np.max(np.abs(lhs - (d + H["w"][k] + H["v"][k]))) < 1e-10
+    with pytest.raises(ValueError, match="symmetry='half-wave'.*not odd"):
+        periodic_orbit(loop, 2.2, symmetry="half-wave", **options)
+
+
+def test_odd_elements_keep_the_half_wave_path_and_the_check_agrees(monkeypatch):
+    """The built-in elements say they are odd (no extra evaluation: the orbit is that of before, bit for bit);
+    the numerical check, made where the map does not say, finds them odd and gives the same orbit."""
+    from higsym.periodic import FilteredPeriodicMap, HIGSPeriodicMap
+
+    loop = pid_loop(0.68)
+    assert loop.element.periodic(1000.0, 64).odd is True and FractionalHIGS(0.5).periodic(1.0, 64).odd is True
+    said = periodic_orbit(loop, 1000.0, samples=512, all_starts=False)
+    monkeypatch.setattr(HIGSPeriodicMap, "odd", None)
+    assert FilteredPeriodicMap.odd.fget(loop.element.periodic(1000.0, 64)) is None
+    checked = periodic_orbit(loop, 1000.0, samples=512, all_starts=False)
+    assert said.half_wave_symmetric and checked.half_wave_symmetric and said.start == checked.start == "df"
+    assert np.array_equal(said.harmonics["v"], checked.harmonics["v"])

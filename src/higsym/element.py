@@ -18,7 +18,10 @@ The orbit solver
     ``periodic(omega, samples, variant)``: the element's periodic steady state as a map from the
     harmonics of its input to those of its output, with its Jacobian (a :class:`PeriodicMap`),
     exact where the element gives one, by simulation and finite differences otherwise
-    (:class:`higsym.periodic.SimulatedPeriodicMap`).
+    (:class:`higsym.periodic.SimulatedPeriodicMap`). ``odd`` (optional, :class:`ElementBase`: ``None``):
+    ``True`` for an element with ``w(-v) = -w(v)`` (every input history), ``False`` for one without; the
+    solver seeks half-wave symmetric orbits only for odd elements and, where ``odd`` is ``None``, checks
+    the periodic map numerically (:func:`higsym.orbit.periodic_orbit`).
 Stability
     ``sector()``: the :class:`Sector` its nonlinear core lies in (for the circle criterion), or
     ``None``. ``linear_part()``: the element as a linear part if it is one (else ``None``).
@@ -211,6 +214,8 @@ class ElementBase:
 
     #: periods the default periodic steady state runs at most before it gives up settling
     settle_periods = 400
+    #: whether ``w(-v) = -w(v)``: ``None``, not known (the orbit solver checks the periodic map numerically)
+    odd: bool | None = None
 
     @property
     def has_memory(self) -> bool:

@@ -513,6 +513,50 @@ SYMMETRIES = ("auto", "half-wave", "none")
 SYMMETRIC_BELOW = 1e-9
 
 
+#: an element whose periodic map gives a half-wave antisymmetric input an output with a mean or even harmonics above
+#: this (relative to its largest odd harmonic) is not odd: its orbits are sought on every harmonic (:func:`_oddness`)
+ODD_BELOW = SYMMETRIC_BELOW
+
+
+def _even_defect(W: np.ndarray) -> float:
+    """The largest of the mean and the even harmonics of ``W`` (``k = 0..samples/2``, the Nyquist one left out)
+    over its largest odd harmonic: 0 for the output of an odd element at a half-wave antisymmetric input."""
+    odd = float(np.max(np.abs(W[1:-1:2])))
+    even = max(abs(W[0]), float(np.max(np.abs(W[2:-1:2]))) if W.size > 3 else 0.0)
+    return even / odd if odd > 0 else (0.0 if even == 0 else math.inf)
+
+
+def _oddness(element, loop, lh: _LoopHarmonics) -> tuple[bool, float | None]:
+    """Whether ``loop``'s element is odd (``w(-v) = -w(v)``), which half-wave symmetric orbits need:
+    ``(odd, defect)``.
+
+    A periodic map that says so (its ``odd`` attribute, ``True`` or ``False``: the contract's, docs of
+    :mod:`higsym.element`) is believed (``defect`` ``None``); otherwise the map is evaluated once at a half-wave
+    antisymmetric input (the describing-function start's fundamental, or the drive's, with a third harmonic) and
+    the element is odd when the output's mean and even harmonics are below :data:`ODD_BELOW` of its odd ones
+    (``defect``: that ratio). One input does not prove oddness: each half-wave symmetric orbit found is checked
+    the same way (:func:`periodic_orbit`)."""
+    declared = getattr(element, "odd", None)
+    if element.linear is not None:
+        return True, None
+    if declared is not None:
+        return bool(declared), None
+    V = np.zeros(lh.k.size, dtype=complex)
+    V1 = complex(lh.F[0])
+    with contextlib.suppress(Exception), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        df = _start(loop, lh, element, "df")
+        if df is not None and np.isfinite(df[0]) and abs(df[0]) > 0:
+            V1 = complex(df[0])
+    if not (math.isfinite(abs(V1)) and abs(V1) > 0):
+        V1 = 1.0j
+    V[1] = V1
+    if V.size > 4:
+        V[3] = 0.3 * abs(V1) * np.exp(0.7j)
+    defect = _even_defect(element(V))
+    return defect <= ODD_BELOW, defect
+
+
 #: the fine simulation start (the last fallback): its step times the loop's fastest rate
 FINE_STEP = 0.1
 #: the fine simulation start's steps in all (its periods as many as fit, at most :data:`ASYMMETRIC_SETTLE_PERIODS`)
@@ -1111,6 +1155,13 @@ def _tried_text(tried: dict, tol: float) -> str:
     return "; ".join(parts)
 
 
+def _not_odd_text(loop, omega: float, defect: float | None) -> str:
+    shown = "it says so" if defect is None else (f"its output at a half-wave antisymmetric input has a mean or even "
+                                                 f"harmonics of {defect:.3g} of its odd ones")
+    return (f"symmetry='half-wave' needs an odd element (w(-v) = -w(v)), and {loop.element!r} is not odd at omega = "
+            f"{omega}: {shown}; use symmetry='auto' or 'none' (every harmonic, the mean and the even ones included)")
+
+
 def _cpu_text(clock: _Clock) -> str:
     if clock.budget is None:
         return f"Newton {clock.used:.1f} CPU-s, no budget"
@@ -1211,6 +1262,10 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
     spent = clock.spent
 
     def attempt(lh, how, V0, continuation: bool = False, quick: bool = False):
+        if lh.symmetric and not parity["odd"]:
+            tried[how] = {"converged": False, "iterations": 0, "residual": math.nan,
+                          "note": "not tried: the element is not odd (no half-wave symmetric orbit)"}
+            return
         if V0 is None:
             tried[how] = {"converged": False, "iterations": 0, "residual": math.nan,
                           "note": "this element has no such linear mode"}
@@ -1223,14 +1278,46 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
         V, W, history, ok, steps = _solve(element, lh, V0, tol, max_iterations, continuation, quick, clock, info)
         tried[how] = {"converged": ok, "iterations": steps, "residual": float(history[-1]), "history": history,
                       "note": info.get("reason", "")}
+        if ok and lh.symmetric and parity["defect"] is not None and _even_defect(W) > ODD_BELOW:
+            # an element not known to be odd: the orbit solved on the odd harmonics must have an output without a
+            # mean and even harmonics, else it is no orbit (those were never balanced) and the element is not odd
+            parity["odd"], parity["defect"] = False, _even_defect(W)
+            tried[how].update(converged=False, note=f"the element's output on this half-wave symmetric solution "
+                              f"has a mean or even harmonics ({parity['defect']:.3g} of its odd ones): the element "
+                              "is not odd, this is no orbit")
+            return
         if ok and not any(f[0] is lh and np.max(np.abs(V - f[2])) <= DISTINCT * abs(f[2][1]) for f in found):
             found.append((lh, how, V, W, history, steps))
 
     nonlinear = element.linear is None
-    auto = symmetry == "auto" and nonlinear and fallback and not all_starts  # Newton may give up early
     lh = _LoopHarmonics(loop, w, samples, source, a)
+    odd, defect = _oddness(element, loop, lh)
+    parity = {"odd": odd, "defect": defect}
+    if not odd and symmetry == "half-wave":
+        raise ValueError(_not_odd_text(loop, w, defect))
+    if not odd:  # no half-wave symmetric orbit: every harmonic, as symmetry="none"
+        symmetry = "none"
+    auto = symmetry == "auto" and nonlinear and fallback and not all_starts  # Newton may give up early
     full = _LoopHarmonics(loop, w, samples, source, a, symmetric=False) if symmetry != "half-wave" and nonlinear \
         else None
+    def given_orbits_on_every_harmonic():  # the orbits given as starts, on every harmonic (symmetry="none")
+        for how in starts:
+            if found and not all_starts:
+                break
+            if isinstance(how, PeriodicOrbit):
+                attempt(full, f"orbit at omega = {how.omega:.6g} (all harmonics)",
+                        how.harmonics["v"][full.odd] * (a / how.amplitude))
+
+    def not_odd_after_all():  # a half-wave symmetric solution showed that the element is not odd
+        nonlocal symmetry, auto
+        if symmetry == "half-wave":
+            raise ValueError(_not_odd_text(loop, w, parity["defect"]))
+        found[:] = [f for f in found if not f[0].symmetric]
+        symmetry, auto = "none", False
+        given_orbits_on_every_harmonic()
+
+    if symmetry == "none" and full is not None:
+        given_orbits_on_every_harmonic()
     if symmetry != "none" or not nonlinear:
         for how in starts:
             if found and not all_starts:
@@ -1247,11 +1334,15 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
                         quick=auto)
             else:
                 attempt(lh, how, _start(loop, lh, element, how), quick=auto)
+        if not parity["odd"]:
+            not_odd_after_all()
     if not found and fallback and symmetry == "half-wave":  # the loop's own transient, then continuation (slow)
         if "simulation" not in tried and not spent():
             attempt(lh, "simulation", _simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd])
         if not found:
             attempt(lh, "df, continued", _start(loop, lh, element, "df"), continuation=True)
+        if not parity["odd"]:
+            not_odd_after_all()
     if not found and full is not None and (fallback or symmetry == "none") and (symmetry == "none" or not spent()):
         # a long transient from rest: is it half-wave symmetric? Newton on that structure first, then on the other.
         # No quick give-up here (nothing follows but the error): the evidence of _newton (no contraction over three
@@ -1278,7 +1369,8 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
                          f"{time.perf_counter() - t_start:.1f} s, {_cpu_text(clock)})"
                          + _diagnosis(loop, w, source, a, variant, samples, symmetry))
     lh, how, V, W, history, steps = found[0]
-    if not lh.symmetric and max(abs(V[0]), float(np.max(np.abs(V[2:-1:2])))) <= SYMMETRIC_BELOW * abs(V[1]):
+    if not lh.symmetric and parity["odd"] and max(abs(V[0]), float(np.max(np.abs(V[2:-1:2])))) \
+            <= SYMMETRIC_BELOW * abs(V[1]) and _even_defect(W) <= SYMMETRIC_BELOW:
         V, W = V.copy(), W.copy()  # every harmonic solved for, and the orbit is half-wave symmetric after all
         V[0::2], W[0::2] = 0.0, 0.0
         lh = _LoopHarmonics(loop, w, samples, source, a)
@@ -1301,7 +1393,13 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
                           switches_per_period=0 if last is None else last["switches"], periodic_map=element,
                           half_wave_symmetric=lh.symmetric)
     alternatives = [lh_b.signals(Vb, Wb) for lh_b, _, Vb, Wb, *_ in found[1:]]
-    if not lh.symmetric:  # the mirror image -v(t + T/2) is an orbit too: the loop is odd, the drive antisymmetric
+    if not lh.symmetric and not parity["odd"]:
+        shown = "" if parity["defect"] is None else f" (its output at a half-wave antisymmetric input has a mean " \
+            f"or even harmonics of {parity['defect']:.3g} of its odd ones)"
+        orbit.notes.append(f"the element is not odd{shown}, so no half-wave symmetric orbit exists: every harmonic "
+                           f"is solved for; mean of e = {X['e'][0].real / a:.3g}*amplitude, max |S_n| over even n = "
+                           f"{np.max(np.abs(2 * X['e'][2:-1:2])) / a:.3g} (no mirror image: the loop is not odd)")
+    elif not lh.symmetric:  # the mirror image -v(t + T/2) is an orbit too: the loop is odd, the drive antisymmetric
         flip = -((-1.0) ** lh.k)
         alternatives.insert(0, {name: flip * x for name, x in X.items()})
         orbit.notes.append(f"no half-wave symmetric orbit converged; this orbit has a mean and even harmonics (mean of "
