@@ -61,7 +61,7 @@ from .element import check_element
 from .frd import ModelNeeded, check_frd, is_frd, refuse_time_domain, winding_number
 from .linear import LinearElement, as_state_space, control, describe, evaluate, evaluate_with_error, is_linear_part
 from .response import frequency_response
-from .timedomain.blocks import LoopFeed
+from .timedomain.blocks import LoopFeed, feedback
 from .timedomain.memory import MEMORIES
 
 try:  # the linear loop's recurrence compiled (higsym[fast]); numpy otherwise
@@ -552,21 +552,9 @@ def _advance_python(Phi, X, KX, g_w, l_w, c_v, z_v, j, w, dw):
     return float(c_v @ x) + z_v[j + 1]
 
 
-def _advance_loops(Phi, X, KX, g_w, l_w, c_v, z_v, j, w, dw):  # the same in scalar loops, for numba
-    n = X.shape[1]
-    v = z_v[j + 1]
-    for a in range(n):
-        acc = KX[j, a] + g_w[a] * w + l_w[a] * dw
-        for b in range(n):
-            acc += Phi[a, b] * X[j, b]
-        X[j + 1, a] = acc
-        v += c_v[a] * acc
-    return v
-
-
 if numba is not None:
     _linear_states_compiled = numba.njit(cache=True)(_linear_states_python)
-    _advance_compiled = numba.njit(cache=True)(_advance_loops)
+    _advance_compiled = feedback  # the fused loop's own update (compiled), the same arithmetic
 else:  # pragma: no cover - the test extra installs numba
     _linear_states_compiled = _advance_compiled = None
 

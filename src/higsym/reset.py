@@ -81,21 +81,9 @@ def check_reset_ratio(value: Any) -> float:
     return x
 
 
-def _exp_step(z: float) -> tuple[float, float, float]:
-    """``(exp(-z), p(z), g(z))``: ``p = (1 - exp(-z))/z``, ``g = (z - 1 + exp(-z))/z**2`` (``p(0) = 1``,
-    ``g(0) = 1/2``), without cancellation for small ``z``."""
-    if z == 0.0:
-        return 1.0, 1.0, 0.5
-    if z < 0.25:
-        term, g, k = 0.5, 0.0, 0
-        while True:  # g = sum_k (-z)**k/(k + 2)!
-            g += term
-            k += 1
-            term *= -z / (k + 2)
-            if abs(term) < 1e-18 * abs(g):
-                break
-        return math.exp(-z), -math.expm1(-z) / z, g
-    return math.exp(-z), -math.expm1(-z) / z, (z + math.expm1(-z)) / (z * z)
+#: ``(exp(-z), p(z), g(z))``: ``p = (1 - exp(-z))/z``, ``g = (z - 1 + exp(-z))/z**2`` (``p(0) = 1``,
+#: ``g(0) = 1/2``), without cancellation for small ``z``: the compiled kernel's own function, run by Python here
+_exp_step = _kernels.python(B.exp_step)
 
 
 class ResetRunner:

@@ -125,7 +125,8 @@ def feedback(Phi, X, KX, g_w, l_w, c_v, z_v, j, w, dw):
 
 @_jit
 def exp_step(z):
-    """:func:`higsym.reset._exp_step`: ``(exp(-z), (1 - exp(-z))/z, (z - 1 + exp(-z))/z**2)`` without cancellation.
+    """``(exp(-z), (1 - exp(-z))/z, (z - 1 + exp(-z))/z**2)`` without cancellation (the reset flow's; higsym.reset
+    runs the same function in Python).
 
     Examples
     --------
