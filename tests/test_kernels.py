@@ -309,22 +309,6 @@ def test_compiled_reset_steady_state_is_the_simulated_one(row):
                                                              and np.isnan(b.steady_state_change))
 
 
-def _lead_run_loop(self, feed):
-    """A CgLp lead runner's run_loop (higsym.cglp._LeadRunner) as its module would write it with Block.set_lead."""
-    from higsym.timedomain import blocks
-
-    inner = getattr(self.core, "kernel_block", None)
-    if not _kernels.ENABLED or inner is None or inner() is None:
-        return None
-
-    def make():
-        b = inner()
-        b.set_lead(self.a, self.lp)
-        return b
-
-    return blocks.drive(make, feed, first=self if self.core.j == 0 else None)
-
-
 @pytest.mark.parametrize("alpha", [0.68, 1.0])
 def test_a_lead_behind_a_composite_and_the_compiled_periodic_steady_state(alpha, monkeypatch):
     """The kernel's lead stage (a CgLp's a*w + (1 - a)*LP(w)) is the lead runner's step, bit for bit, and
@@ -337,7 +321,6 @@ def test_a_lead_behind_a_composite_and_the_compiled_periodic_steady_state(alpha,
     v = np.sin(np.arange(3000) * (2 * np.pi / 256)) + 0.2
     ref = C.runner(2 * np.pi / 256, v.size)
     w_ref = np.array([ref.step(x) for x in v])
-    monkeypatch.setattr(cglp._LeadRunner, "run_loop", _lead_run_loop, raising=False)
     r = C.runner(2 * np.pi / 256, v.size)
     feed = LoopFeed.open_loop(v)
     assert r.run_loop(feed) == v.size and np.array_equal(feed.w, w_ref) and r.state() == ref.state()
