@@ -162,3 +162,52 @@ def test_an_unstable_orbit_is_flagged_and_a_simulation_leaves_it():
     assert r.stable.tolist() == ["unstable"]
     assert closed_loop_hosidf(loop, [0.3], n_max=5, progress=False).stable.tolist() == ["unverified"]
     assert r.plot()[0].get_legend_handles_labels()[1][-1] == "orbit unstable"
+
+
+# --- the loop's multipliers set apart from the memory's (the band, alpha = 0.68) --------------------------------
+
+def test_memory_multipliers_are_counted_out_of_a_dense_bare_spectrum():
+    """Each exponential of the compressed kernel gives two multipliers next to its bare mode, the local window
+    some next to 0; a loop multiplier inside the bare modes' range (where each real value is near some bare mode)
+    is the one left over."""
+    from higsym.orbit import _memory_multipliers
+
+    T = 2 * math.pi / 75.0
+    bare = np.exp(-np.geomspace(1e-8, 1e4, 120) * T)
+    loop = np.array([0.931, 0.0044, -2.3e-5, 0.5 + 0.2j, 0.5 - 0.2j])
+    memory = np.concatenate([bare, bare + 0.02 * (1 - bare) * bare, np.full(30, 1e-12)])
+    mu = np.concatenate([memory, loop])
+    own = _memory_multipliers(mu, bare, memory.size, 1e-4)
+    assert sorted(mu[~own].tolist(), key=abs) == sorted(loop.tolist(), key=abs)
+    # a multiplier just outside the unit circle, among the memory's crowding at 1, is the loop's
+    mu = np.concatenate([mu, [1 + 2e-4]])
+    own = _memory_multipliers(mu, bare, memory.size, 1e-4)
+    assert not own[-1] and np.count_nonzero(~own) == loop.size + 1
+
+
+def test_the_band_orbits_loop_multiplier_is_the_approach_of_the_recurrence_started_next_to_it(band_orbit):
+    """The PID loop's slow mode (0.93 a period; the orbit at alpha = 1 has 0.926 there, exact) is the loop's, not
+    the memory's, whose modes crowd at 1: before, every multiplier was classed with the memory (the largest
+    1.000000, the loop's set empty, the verdict "attracting" whatever the loop did). Checked by the compressed
+    period map iterated from the orbit and from next to it along that multiplier's eigenvector."""
+    st = band_orbit.stability(steps_per_period=400, history=100, check_periods=10)
+    assert st.verdict == "attracting" and st.loop.size >= 1 and np.all(np.abs(st.memory) <= 1 + st.margin)
+    assert 0.9 < st.largest < 0.97 and abs(st.loop[0].imag) < 1e-9
+    assert abs(st.approach - st.largest) < 1e-3 * st.largest
+    assert np.count_nonzero(np.abs(st.multipliers) > st.largest + 1e-9) > 10  # the memory's, above it
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("omega", [74.0, 76.9])
+def test_the_asymmetric_branch_attracts_across_the_band(band_orbit, omega):
+    """At both ends of the band the orbit without half-wave symmetry attracts by its multipliers (0.931 and
+    0.935 a period), and the recurrence started next to it approaches at that rate: the loop started on the
+    orbit at 76.9 rad/s leaves it (docs/orbits.md) not by an instability but because its start (the memory
+    brought onto the orbit by a finite history) is off by more than the orbit's basin there."""
+    o = band_orbit
+    for w in np.linspace(BAND, omega, 4)[1:]:
+        o = periodic_orbit(pid_loop(0.68), float(w), samples=1024, starts=(o,), all_starts=False, fallback=False)
+    assert not o.half_wave_symmetric
+    st = o.stability(steps_per_period=400, history=100, check_periods=10)
+    assert st.verdict == "attracting" and 0.9 < st.largest < 0.97
+    assert abs(st.approach - st.largest) < 1e-2 * st.largest

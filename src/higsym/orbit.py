@@ -672,9 +672,30 @@ def _diagnosis(loop, omega, source, amplitude, variant, samples, symmetry) -> st
     return f". Diagnosis: {d['reason']}{hint}"
 
 
-#: an eigenvector of the compressed period map with less of its norm than this in the loop's own states is a
-#: mode of the memory (its exponentials), not of the loop
-LOOP_SHARE = 0.1
+def _memory_multipliers(mu: np.ndarray, bare: np.ndarray, count: int, margin: float) -> np.ndarray:
+    """Which of the compressed period map's multipliers ``mu`` are the memory's own (a boolean mask).
+
+    The memory's ``count`` states are two per exponential (its value and slope parts, ``H`` and ``K``), whose
+    multipliers lie next to that exponential's bare mode ``exp(-mu_i*T)`` (``bare``), and the local window's
+    samples, flushed within a period (multipliers next to 0). Those are the slots: each claims one multiplier,
+    by the assignment of least total distance (:func:`scipy.optimize.linear_sum_assignment`); the multipliers left
+    over are the loop's. Being near a bare mode is not enough on its own: the bare modes of a kernel compressed
+    to 1e-10 fill (0, 1) so densely that every real multiplier there is near one (the PID loop's slow mode,
+    0.93 a period at 74-77 rad/s, was classed with the memory, and with it every multiplier); but each bare mode
+    has only two multipliers to give. Multipliers outside ``1 + margin`` are never the memory's (its modes decay).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    own = np.zeros(mu.size, dtype=bool)
+    slots = np.concatenate([bare, bare, np.zeros(max(count - 2 * bare.size, 0))])[:count]
+    if slots.size == 0:
+        return own
+    cost = np.abs(mu[None, :] - slots[:, None])
+    cost[:, np.abs(mu) > 1 + margin] = 1e6  # a growing mode is the loop's
+    _, claimed = linear_sum_assignment(cost)
+    own[claimed] = True
+    own &= np.abs(mu) <= 1 + margin
+    return own
 
 
 def _verdict(largest: float, margin: float) -> str:
@@ -842,9 +863,11 @@ class OrbitStability:
 
     ``multipliers``: every eigenvalue of the period map's Jacobian, largest magnitude first. For an
     element with fractional memory (compressed: :class:`_CompressedPeriodMap`) they are split into
-    ``memory`` (those within ``match`` of a bare memory mode ``exp(-mu_i*T)``, the exponentials
-    of the compressed kernel, which lie in (0, 1) and crowd towards 1: the memory's algebraic
-    forgetting) and ``loop`` (the others: the loop's own modes, coupled through the element).
+    ``memory`` (two next to each bare memory mode ``exp(-mu_i*T)`` of the compressed kernel's
+    exponentials, which lie in (0, 1) and crowd towards 1, the memory's algebraic forgetting, and
+    the local window's, next to 0: assigned by least total distance, :func:`_memory_multipliers`) and
+    ``loop`` (the ones left over, as many as the loop has states: its own modes, coupled through the
+    element).
     ``largest``: the largest ``|mu|`` of the loop multipliers and of any memory multiplier
     outside the unit circle; ``verdict``: ``"attracting"`` when it is below ``1 - margin``,
     ``"unstable"`` above ``1 + margin``, ``"marginal"`` between, with ``margin`` the error bound
@@ -996,11 +1019,13 @@ class PeriodicOrbit:
         finite-dimensional switched system; its period map (``steps_per_period``, default 1000,
         brought onto the orbit by ``history`` periods of the orbit's input) is differentiated by
         central differences in every state, the memories' exponentials included. The multipliers
-        that are the memory's own modes (``memory``) are set apart from the loop's (``loop``);
+        that are the memory's own modes (``memory``) are set apart from the loop's (``loop``, by
+        counting: each exponential has two, the rest are the loop's, :func:`_memory_multipliers`);
         the error bound ``margin`` is ``max(100*delta, kernel_error, history**(alpha - 2))``.
-        ``check_periods > 0`` also iterates the nonlinear map that many periods from next to the
-        orbit along the dominant loop multiplier's eigenvector and measures the ratio per period
-        (``approach``), the check of the linearization against the nonlinear loop.
+        ``check_periods > 0`` also iterates the nonlinear map that many periods from the orbit and
+        from next to it along the dominant loop multiplier's eigenvector (one difference step a
+        coordinate at most) and measures their distance's ratio per period (``approach``), the check
+        of the linearization against the nonlinear loop.
 
         Examples
         --------
@@ -1031,26 +1056,20 @@ class PeriodicOrbit:
         alpha = min((float(o.nu) for o in pm.objects if isinstance(o, CompressedMemory)), default=1.0)
         history_error = float(history ** (alpha - 2))
         margin = max(100 * delta, pm.kernel_error)
-        # the memory's own multipliers: next to a bare mode exp(-mu_i*T) of its exponentials (closer than half the
-        # mode's distance from 1), or at 1 within the margin with an eigenvector that lives in the memory's states
-        bare = np.exp(-pm.rates * (2 * math.pi / self.omega))
-        scaled = np.abs(vecs) / pm.size[:, None]
-        share = np.linalg.norm(scaled[:pm.loop_states], axis=0) / np.maximum(np.linalg.norm(scaled, axis=0), 1e-300)
-        near = np.array([float(np.min(np.abs(m - bare) / np.maximum(1 - bare, 1e-300))) if bare.size else math.inf
-                         for m in mu])
-        own = ((near <= 0.5) | (share < LOOP_SHARE) | (np.abs(mu - 1) <= margin)) & (np.abs(mu) <= 1 + margin)
+        own = _memory_multipliers(mu, np.exp(-pm.rates * (2 * math.pi / self.omega)), mu.size - pm.loop_states,
+                                  margin)
         loop_mu, memory_mu = mu[~own], mu[own]
         largest = float(np.max(np.abs(mu))) if mu.size else 0.0
         largest_loop = float(np.max(np.abs(loop_mu))) if loop_mu.size else 0.0
         verdict = "unstable" if largest > 1 + margin else _verdict(largest_loop, margin)
         result = OrbitStability(mu, loop_mu, memory_mu, largest_loop if verdict != "unstable" else largest, verdict,
                                 margin, kernel_error=pm.kernel_error, history_error=history_error, dimension=mu.size)
-        if check_periods:  # the nonlinear map from next to the orbit (the loop's states moved): distance per period
-            size = 1e-6 * pm.swing
-            a, b = pm.base.copy(), pm.base.copy()
-            b[:pm.nx] += size
-            a, b = pm(a, int(check_periods)), pm(b, int(check_periods))
-            d = float(np.linalg.norm((b - a)[:pm.nx] / size)) / math.sqrt(pm.nx)
+        if check_periods:  # the nonlinear map from next to the orbit along the leading loop multiplier's eigenvector
+            lead = np.flatnonzero(~own)
+            vec = np.real(vecs[:, lead[0]]) if lead.size else np.ones(mu.size)
+            dz = vec / max(float(np.max(np.abs(vec) / pm.size)), 1e-300)  # at most one difference step a coordinate
+            a, b = pm(pm.base, int(check_periods)), pm(pm.base + dz, int(check_periods))
+            d = float(np.linalg.norm((b - a) / pm.size) / np.linalg.norm(dz / pm.size))
             result.approach = d ** (1 / int(check_periods))
         result.seconds = time.perf_counter() - t0
         return result
