@@ -211,3 +211,26 @@ def test_the_asymmetric_branch_attracts_across_the_band(band_orbit, omega):
     st = o.stability(steps_per_period=400, history=100, check_periods=10)
     assert st.verdict == "attracting" and 0.9 < st.largest < 0.97
     assert abs(st.approach - st.largest) < 1e-2 * st.largest
+
+
+def test_alpha_one_floquet_multipliers_are_the_decay_of_a_simulation_started_next_to_the_orbit():
+    """Without memory the multipliers are those of the simulated period map: a simulation started next to the
+    orbit (Loop.simulate, an independent route) decays at the leading one once the fast modes (0.004 a period) are
+    gone. The difference step was one for all states, 1e-6 of the largest (the plant's velocity, 77), hundreds of
+    swings of the smallest (1e-7): 0.9256 instead of 0.9471 here."""
+    loop = pid_loop(1.0)
+    o = periodic_orbit(loop, BAND, samples=2048, all_starts=False)
+    st = o.stability()
+    assert st.verdict == "attracting" and 0.9 < st.largest < 0.99
+    idx = o._integrator_midpoint()
+    x0, state = o.state(idx)
+    T, M, P = 2 * math.pi / BAND, 2000, 16
+    t = o.t[idx] + np.arange(P * M + 1) * (T / M)
+    runs = []
+    for factor in (1.0, 1.0 + 1e-4):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            runs.append(loop.simulate(t, r=np.sin(BAND * t), x0=x0 * factor, element_state=state).e[:-1])
+    d = np.max(np.abs((runs[1] - runs[0]).reshape(P, M)), axis=1)
+    ratio = float((d[-1] / d[4]) ** (1 / (P - 5)))
+    assert abs(ratio - st.largest) < 2e-3 * st.largest

@@ -1079,8 +1079,9 @@ class PeriodicOrbit:
 
         The period map of the loop (:meth:`~higsym.loop.Loop.simulate` over one period from the
         orbit's :meth:`state` in the middle of an integrator stretch, ``steps_per_period`` steps) is
-        differentiated by central differences of size ``delta`` (relative to the state's size) in
-        every state (linear parts, the core's output, the filter's). The orbit is locally
+        differentiated by central differences of size ``delta`` (relative to each state's swing on
+        the orbit; the element's states relative to its output's) in every state (linear parts, the
+        core's output, the filter's). The orbit is locally
         asymptotically stable when all have magnitude below 1. For elements with fractional memory
         the memory is compressed into exponentials and the multipliers are those of that
         finite-dimensional system (:meth:`stability`, which also sets the memory's own modes apart).
@@ -1105,13 +1106,22 @@ class PeriodicOrbit:
             xf, sf = res.final_state
             return np.concatenate([xf, [sf[key] for key in keys]])
 
-        size = max(float(np.max(np.abs(z0))), 1e-300) * delta
+        # each state's step relative to its own swing on the orbit: the PID loop's states differ by nine decades
+        # (swings 1e-7 to 77), and one step of 1e-6 of the largest state moved the smallest by hundreds of their
+        # swings, out of the linear range (alpha = 1, 75.157 rad/s: leading multiplier 0.9256 instead of 0.9471,
+        # which a simulation started along its eigenvector decays at)
+        scale = np.abs(z0)
+        if loop.nx:
+            scale[:loop.nx] = np.max(np.abs([self._linear_state(tk) for tk in np.arange(16) * (T / 16)]), axis=0)
+        scale[loop.nx:] = np.maximum(scale[loop.nx:], float(np.max(np.abs(self.signals["w"]))))
+        scale = np.maximum(scale, 1e-9 * max(float(np.max(scale)), 1e-300))
+        size = delta * scale
         self.size = size
         J = np.empty((z0.size, z0.size))
         for i in range(z0.size):
             dz = np.zeros(z0.size)
-            dz[i] = size
-            J[:, i] = (period_map(z0 + dz) - period_map(z0 - dz)) / (2 * size)
+            dz[i] = size[i]
+            J[:, i] = (period_map(z0 + dz) - period_map(z0 - dz)) / (2 * size[i])
         mu = np.linalg.eigvals(J)
         return mu[np.argsort(-np.abs(mu))]
 
