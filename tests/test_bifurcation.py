@@ -244,3 +244,15 @@ def test_symmetry_breaking_pitchfork_of_the_double_well_oscillator():
     near = (np.abs(m) > 0.005) & (np.abs(m) < 0.05)
     slope = m[near] ** 2 / (w[near] - pf.omega)  # mean**2 proportional to omega - omega_pf
     assert np.ptp(slope) < 0.1 * np.mean(slope)
+
+
+def test_a_subharmonic_of_a_non_odd_element_is_not_sought_half_wave_symmetric():
+    """As periodic_orbit: for odd k the half-wave symmetric class needs an odd element. ``v^2 + v^3`` is not (its
+    output has a mean and even harmonics), so the default solves every harmonic and ``"half-wave"`` is refused;
+    Duffing's ``v^3`` is, checked numerically (PolynomialElement's map does not say), and keeps that class."""
+    loop = quadratic()
+    with pytest.raises(ValueError, match="symmetry='half-wave'.*not odd"):
+        subharmonic_orbit(loop, 2.8, 3, source="d", amplitude=0.5, samples=192, symmetry="half-wave")
+    o = subharmonic_orbit(loop, 2.8, 3, source="d", amplitude=0.5, samples=192)
+    assert not o.half_wave_symmetric and o.residual < 1e-11 and abs(o.harmonics["v"][0]) > 1e-4
+    assert subharmonic_orbit(duffing(), 3.0, 3, source="d", samples=192).half_wave_symmetric

@@ -57,12 +57,15 @@ from .element import ElementBase, StaticRunner
 from .linear import evaluate
 from .orbit import (
     COUPLING,
+    ODD_BELOW,
     SOURCES,
     OrbitError,
     PeriodicOrbit,
     _CompressedPeriodMap,
+    _even_defect,
     _jacobian,
     _LoopHarmonics,
+    _not_odd_text,
     _real_system,
     periodic_orbit,
 )
@@ -915,6 +918,19 @@ def subharmonic_orbit(loop, omega: float, k: int, source: str = "r", amplitude: 
         how = "given harmonics"
     tried = []
     classes = ([True] if symmetry == "half-wave" else [True, False] if symmetry == "auto" and k % 2 else [False])
+    checked = None  # the half-wave class needs an odd element (as periodic_orbit): said by the map, or checked
+    if True in classes:
+        lh, pe = _Balance(loop, samples, source, a, variant, True, k).at(w)
+        odd = getattr(pe, "odd", None)
+        if odd is None:
+            probe = np.zeros(lh.k.size, dtype=complex)
+            probe[lh.odd] = V0[lh.odd]
+            checked = _even_defect(pe(probe))
+            odd = checked <= ODD_BELOW
+        if not odd and symmetry == "half-wave":
+            raise ValueError(_not_odd_text(loop, w, checked))
+        if not odd:
+            classes = [False]
     for sym in classes:
         bal = _Balance(loop, samples, source, a, variant, sym, k)
         lh, pe = bal.at(w)
@@ -924,6 +940,10 @@ def subharmonic_orbit(loop, omega: float, k: int, source: str = "r", amplitude: 
             V[0] = V[0].real
         cont = _Continuation(bal, w, V, tol, max_iterations)
         point, _ = cont.correct(cont.pack(V, w), np.zeros(2 * cont.nb + 1), V[cont.rest], fixed_omega=True)
+        if point is not None and sym and checked is not None and _even_defect(point.W) > ODD_BELOW:
+            if symmetry == "half-wave":
+                raise ValueError(_not_odd_text(loop, w, _even_defect(point.W)))
+            point = None  # the output has a mean or even harmonics there: the element is not odd, this is no orbit
         if point is None:
             tried.append("half-wave symmetric" if sym else "every harmonic")
             continue
