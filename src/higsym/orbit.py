@@ -554,7 +554,7 @@ def _oddness(element, loop, lh: _LoopHarmonics) -> tuple[bool, float | None]:
     if V.size > 4:
         V[3] = 0.3 * abs(V1) * np.exp(0.7j)
     defect = _even_defect(element(V))
-    return defect <= ODD_BELOW, defect
+    return bool(defect <= ODD_BELOW), float(defect)
 
 
 #: the fine simulation start (the last fallback): its step times the loop's fastest rate
