@@ -62,10 +62,13 @@ from .orbit import (
     OrbitError,
     PeriodicOrbit,
     _CompressedPeriodMap,
+    _difference_steps,
     _even_defect,
     _jacobian,
+    _linear_state_on_orbit,
     _LoopHarmonics,
     _not_odd_text,
+    _period_map_multipliers,
     _real_system,
     periodic_orbit,
 )
@@ -776,26 +779,8 @@ class SubharmonicOrbit:
         return float(self.harmonics[signal][0].real / self.amplitude)
 
     def _linear_state(self, t0: float) -> np.ndarray:
-        loop, wb, H = self.loop, self.base, self.harmonics
-        kk = np.arange(H["e"].size)
-        sel = kk[(kk > 0) & (kk < kk[-1])]
-        IN = loop.IN
-        R = np.zeros(kk.size, dtype=complex)
-        D = np.zeros_like(R)
-        (R if self.source == "r" else D)[self.period_multiple] = self.amplitude / 2j
-        U = np.zeros((loop.B.shape[1], sel.size), dtype=complex)
-        U[IN["r"]], U[IN["d"]], U[IN["rdot"]], U[IN["w"]] = R[sel], D[sel], 1j * sel * wb * R[sel], H["w"][sel]
-        X = np.stack([np.linalg.solve(1j * n * wb * np.eye(loop.nx) - loop.A, loop.B @ U[:, i])
-                      for i, n in enumerate(sel)], axis=1)
-        x = 2 * np.real(X @ np.exp(1j * sel * wb * t0))
-        u0 = np.zeros(loop.B.shape[1])
-        u0[IN["w"]] = H["w"][0].real
-        o = loop.OUT
-        rows = [o[name] for name in ("e", "v", "u", "y")]
-        z0 = np.array([H[name][0].real for name in ("e", "v", "u", "y")])
-        lhs = np.vstack([loop.A, loop.Cz[rows]])
-        rhs = np.concatenate([-loop.B @ u0, z0 - loop.Dz[rows] @ u0])
-        return x + np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+        return _linear_state_on_orbit(self.loop, self.harmonics, self.base, self.period_multiple, self.source,
+                                      self.amplitude, True, t0)
 
     def stability(self, steps_per_period: int = 2000, delta: float = 1e-6):
         """The multipliers of the loop's map over ``k*T`` (``steps_per_period`` steps per ``T``), by central
@@ -822,11 +807,9 @@ class SubharmonicOrbit:
             xf, sf = res.final_state
             return np.concatenate([xf, [sf[k] for k in keys]])
 
-        size = delta * max(float(np.max(np.abs(z0))), 1e-300)
-        J = np.column_stack([(period_map(z0 + size * e) - period_map(z0 - size * e)) / (2 * size)
-                             for e in np.eye(z0.size)])
-        mu = np.linalg.eigvals(J)
-        mu = mu[np.argsort(-np.abs(mu))]
+        # each state's step relative to its own swing on the orbit (as PeriodicOrbit.floquet_multipliers)
+        size = _difference_steps(z0, loop.nx, self._linear_state, 2 * math.pi / self.base, self.signals["w"], delta)
+        mu = _period_map_multipliers(period_map, z0, size)
         largest = float(np.max(np.abs(mu)))
         margin = 100 * delta
         verdict = "attracting" if largest < 1 - margin else "unstable" if largest > 1 + margin else "marginal"
@@ -1028,8 +1011,8 @@ def steady_states(loop, omega: float, ks: Any = (2, 3), source: str = "r", ampli
     >>> s = ct.tf("s")
     >>> loop = Loop(1 / (s**2 + 0.02 * s + 1), PolynomialElement(c2=1.0, c3=1.0), parallel=1.0)
     >>> r = steady_states(loop, 2.83, ks=(2,), source="d", amplitude=0.5, samples=64, stability=False)
-    >>> [(f.period, f.found_by.split(" ")[0]) for f in r.found]
-    [(1, 'df'), (2, 'simulation')]
+    >>> [(f.period, f.found_by.split(" ")[0]) for f in r.found]   # not odd (c2): every harmonic, from a simulation
+    [(1, 'simulation'), (2, 'simulation')]
     """
     w = _params.check_positive_scalar("omega", omega)
     ks = [_params.check_integer("ks", kk, 2) for kk in np.atleast_1d(ks)] if ks is not None else []

@@ -908,6 +908,66 @@ class OrbitStability:
 
 # --- the orbit -----------------------------------------------------------------------------------
 
+def _linear_state_on_orbit(loop, harmonics: dict, base: float, drive_harmonic: int, source: str, amplitude: float,
+                           every_harmonic: bool, t0: float) -> np.ndarray:
+    """The linear parts' state at ``t0`` on an orbit of base frequency ``base`` (harmonics ``harmonics`` of
+    ``base``, the drive ``amplitude*sin`` at harmonic ``drive_harmonic``): ``X_k = (j*k*base - A)^-1 B U_k``
+    over the odd harmonics or, with ``every_harmonic``, over all of them plus the mean state (``A x + B u = 0``
+    with the loop's signals' means). :class:`PeriodicOrbit` (``drive_harmonic = 1``) and the subharmonic
+    orbits of :mod:`higsym.bifurcation` (``base = omega/k``, the drive at harmonic ``k``) share it."""
+    H = harmonics
+    k = np.arange(H["e"].size)
+    sel = k[((k % 2 == 1) | bool(every_harmonic)) & (k < k[-1]) & (k > 0)]
+    IN = loop.IN
+    x = np.zeros(loop.nx)
+    if not loop.nx:
+        return x
+    U = np.zeros((loop.B.shape[1], sel.size), dtype=complex)
+    R = np.zeros(k.size, dtype=complex)
+    D = np.zeros(k.size, dtype=complex)
+    (R if source == "r" else D)[drive_harmonic] = amplitude / 2j
+    U[IN["r"]], U[IN["d"]], U[IN["rdot"]], U[IN["w"]] = R[sel], D[sel], 1j * sel * base * R[sel], H["w"][sel]
+    X = np.stack([np.linalg.solve(1j * kk * base * np.eye(loop.nx) - loop.A, loop.B @ U[:, i])
+                  for i, kk in enumerate(sel)], axis=1)
+    x = 2 * np.real(X @ np.exp(1j * sel * base * t0))
+    if every_harmonic:  # the mean state: A x + B u = 0 with the loop's signals' means
+        u0 = np.zeros(loop.B.shape[1])
+        u0[IN["w"]] = H["w"][0].real
+        o = loop.OUT
+        rows = [o[name] for name in ("e", "v", "u", "y")]
+        z0 = np.array([H[name][0].real for name in ("e", "v", "u", "y")])
+        lhs = np.vstack([loop.A, loop.Cz[rows]])
+        rhs = np.concatenate([-loop.B @ u0, z0 - loop.Dz[rows] @ u0])
+        x += np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    return x
+
+
+def _difference_steps(z0: np.ndarray, nx: int, linear_state, period: float, w: np.ndarray, delta: float) -> np.ndarray:
+    """The central-difference steps of a period map's states: ``delta`` times each state's own swing on the
+    orbit (the linear parts' from ``linear_state`` at 16 points of ``period``; the element's relative to its
+    output ``w``'s). The PID loop's states differ by nine decades (swings 1e-7 to 77): one step of ``delta``
+    times the largest state moved the smallest by hundreds of their swings, out of the linear range (alpha = 1,
+    75.157 rad/s: a leading multiplier 0.9256 instead of 0.9471, which a simulation started along its
+    eigenvector decays at)."""
+    scale = np.abs(np.asarray(z0, dtype=float))
+    if nx:
+        scale[:nx] = np.max(np.abs([linear_state(tk) for tk in np.arange(16) * (period / 16)]), axis=0)
+    scale[nx:] = np.maximum(scale[nx:], float(np.max(np.abs(w))))
+    return delta * np.maximum(scale, 1e-9 * max(float(np.max(scale)), 1e-300))
+
+
+def _period_map_multipliers(period_map, z0: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """The eigenvalues of ``period_map``'s Jacobian at ``z0`` (central differences of steps ``size``), largest
+    magnitude first."""
+    J = np.empty((z0.size, z0.size))
+    for i in range(z0.size):
+        dz = np.zeros(z0.size)
+        dz[i] = size[i]
+        J[:, i] = (period_map(z0 + dz) - period_map(z0 - dz)) / (2 * size[i])
+    mu = np.linalg.eigvals(J)
+    return mu[np.argsort(-np.abs(mu))]
+
+
 @dataclass
 class PeriodicOrbit:
     """One period of the loop's periodic steady state for ``amplitude*sin(omega*t)`` in ``source``.
@@ -983,31 +1043,8 @@ class PeriodicOrbit:
 
     def _linear_state(self, t0: float) -> np.ndarray:
         """The linear parts' state on the orbit at time ``t0`` (:meth:`state`)."""
-        loop, w = self.loop, self.omega
-        H = self.harmonics
-        k = np.arange(H["e"].size)
-        odd = k[((k % 2 == 1) | (not self.half_wave_symmetric)) & (k < k[-1]) & (k > 0)]
-        IN = loop.IN
-        x = np.zeros(loop.nx)
-        if loop.nx:
-            U = np.zeros((loop.B.shape[1], odd.size), dtype=complex)
-            R = np.zeros(k.size, dtype=complex)
-            D = np.zeros(k.size, dtype=complex)
-            (R if self.source == "r" else D)[1] = self.amplitude / 2j
-            U[IN["r"]], U[IN["d"]], U[IN["rdot"]], U[IN["w"]] = R[odd], D[odd], 1j * odd * w * R[odd], H["w"][odd]
-            X = np.stack([np.linalg.solve(1j * kk * w * np.eye(loop.nx) - loop.A, loop.B @ U[:, i])
-                          for i, kk in enumerate(odd)], axis=1)
-            x = 2 * np.real(X @ np.exp(1j * odd * w * t0))
-            if not self.half_wave_symmetric:  # the mean state: A x + B u = 0 with the loop's signals' means
-                u0 = np.zeros(loop.B.shape[1])
-                u0[IN["w"]] = H["w"][0].real
-                o = loop.OUT
-                z0 = np.array([H[name][0].real for name in ("e", "v", "u", "y", "w")])
-                rows = [o[name] for name in ("e", "v", "u", "y")]
-                lhs = np.vstack([loop.A, loop.Cz[rows]])
-                rhs = np.concatenate([-loop.B @ u0, z0[rows] - loop.Dz[rows] @ u0])
-                x += np.linalg.lstsq(lhs, rhs, rcond=None)[0]
-        return x
+        return _linear_state_on_orbit(self.loop, self.harmonics, self.omega, 1, self.source, self.amplitude,
+                                      not self.half_wave_symmetric, t0)
 
     def stability(self, steps_per_period: int | None = None, delta: float = 1e-6, history: int = 200,
                   check_periods: int = 0) -> OrbitStability:
@@ -1106,24 +1143,8 @@ class PeriodicOrbit:
             xf, sf = res.final_state
             return np.concatenate([xf, [sf[key] for key in keys]])
 
-        # each state's step relative to its own swing on the orbit: the PID loop's states differ by nine decades
-        # (swings 1e-7 to 77), and one step of 1e-6 of the largest state moved the smallest by hundreds of their
-        # swings, out of the linear range (alpha = 1, 75.157 rad/s: leading multiplier 0.9256 instead of 0.9471,
-        # which a simulation started along its eigenvector decays at)
-        scale = np.abs(z0)
-        if loop.nx:
-            scale[:loop.nx] = np.max(np.abs([self._linear_state(tk) for tk in np.arange(16) * (T / 16)]), axis=0)
-        scale[loop.nx:] = np.maximum(scale[loop.nx:], float(np.max(np.abs(self.signals["w"]))))
-        scale = np.maximum(scale, 1e-9 * max(float(np.max(scale)), 1e-300))
-        size = delta * scale
-        self.size = size
-        J = np.empty((z0.size, z0.size))
-        for i in range(z0.size):
-            dz = np.zeros(z0.size)
-            dz[i] = size[i]
-            J[:, i] = (period_map(z0 + dz) - period_map(z0 - dz)) / (2 * size[i])
-        mu = np.linalg.eigvals(J)
-        return mu[np.argsort(-np.abs(mu))]
+        self.size = size = _difference_steps(z0, loop.nx, self._linear_state, T, self.signals["w"], delta)
+        return _period_map_multipliers(period_map, z0, size)
 
     def _integrator_midpoint(self) -> int:
         """The sample in the middle of the longest integrator stretch (the output inside the sector there)."""
