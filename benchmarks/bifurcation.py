@@ -9,7 +9,8 @@
    :func:`~higsym.bifurcation.steady_states` at 75.157 rad/s (the period-T orbit, its mirror image, the
    period-2T search).
 3. ``--band``: part 3 of the issue: the band orbit at three frequencies against the loop's sampled recurrence
-   started on it (:func:`~higsym.bifurcation.check_on_orbit`, extrapolated in the step and in the history).
+   started on it (:func:`~higsym.bifurcation.check_on_orbit`: the memory's infinite periodic past, extrapolated
+   in the step; finite histories from rest as the independent check).
 
 CPU times (``time.process_time``) on a shared machine are upper bounds; the calibration (numpy's sin and cos of
 1e6 values, ``benchmarks/run.py``) is printed beside. Set ``HIGSYM_CACHE_DIR`` to a fresh folder for cold runs.
@@ -89,14 +90,19 @@ def band() -> list[str]:
     from higsym.orbit import periodic_orbit
 
     loop = pid_loop(0.68)
+    cross = (32, 64, 128)
     lines = ["omega | CPU s | mean S_0 | raw (finest) S_0, S_1, max n<=6 | extrapolated S_0, S_1, max n<=6 | "
-             "step order | history exponent | approach per period", "--- | --- | --- | --- | --- | --- | --- | ---"]
+             f"step order | finite history {cross} from rest: difference, exponent | approach per period | "
+             "memory change", "--- | --- | --- | --- | --- | --- | --- | --- | ---"]
     for w in (75.0, 75.157, 76.0):
         o = periodic_orbit(loop, w, symmetry="none")
-        c, t = _cpu(lambda: check_on_orbit(o))
+        c, t = _cpu(lambda: check_on_orbit(o, cross_check=cross))
         lines.append(f"{w} | {t:.1f} | {o.mean('e'):.6e} | {c.raw[0]:.2e}, {c.raw[1]:.2e}, {np.max(c.raw):.2e} | "
                      f"{c.extrapolated[0]:.2e}, {c.extrapolated[1]:.2e}, {np.max(c.extrapolated):.2e} | "
-                     f"{c.step_order:.2f} | {c.history_exponent:.3f} | {c.approach:.4f}")
+                     f"{c.step_order:.2f} | {', '.join(f'{d:.2e}' for d in c.history_differences)}, "
+                     f"{c.history_exponent:.3f} | {c.approach:.4f} | {c.memory_change:.1e}")
+        lines.append(f"  (extrapolated, n = 0..6: {', '.join(f'{d:.1e}' for d in c.extrapolated)}; raw: "
+                     f"{', '.join(f'{d:.1e}' for d in c.raw)})")
     return lines
 
 

@@ -214,6 +214,78 @@ def test_check_on_orbit_with_fractional_memory_agrees_to_1e6_and_approaches_at_t
     assert abs(c.approach - st.largest) < 0.15 * st.largest, (c.approach, st.largest)
 
 
+def test_infinite_periodic_past_of_a_memory_is_the_limit_of_long_histories():
+    """The compressed memory (alpha = 0.68, no decay) set to the infinite periodic past of a periodic input with a
+    mean (check_on_orbit's route) against an independent one: the full memory (product integration over the whole
+    history) fed the mean-free part for H periods from rest (the mean's infinite past adds nothing to the
+    derivative or to the value's increments). Their difference falls as H**(alpha - 2) (by 2**-1.32 = 0.40 a
+    doubling) and Richardson's extrapolation in H takes it to the kernel's and the extrapolation's error; the
+    compressed memory fed the input with its mean from rest falls only as H**(alpha - 1) (0.80 a doubling)."""
+    from higsym.bifurcation import _lump_slow_modes, _set_periodic_past
+    from higsym.timedomain.memory import CompressedMemory, FullMemory
+
+    nu, M = 0.68, 128
+    T = 2 * math.pi / 75.0
+    h = T / M
+    t = np.arange(M) * h
+    x = 1.3e-3 + 0.014 * np.sin(75 * t) + 0.002 * np.cos(150 * t + 0.3) + 0.002 * np.sin(225 * t)
+
+    def period(mem, signal):
+        out = np.array([mem.push(signal[j % M]) for j in range(M)])
+        return np.concatenate([np.diff(out[:, 0]), out[:, 1]])  # the value's increments and the derivative
+
+    cm = CompressedMemory(nu, 0.0, h, 400 * M)
+    _lump_slow_modes(cm, T)
+    for j in range(7 * M):
+        cm.push(x[j % M])
+    q = [cm.ring[cm.local]]
+    for j in range(M):
+        cm.push(x[j % M])
+        q.append(cm.ring[cm.local])
+    _set_periodic_past(cm, np.array(q))
+    H0, K0 = cm.H.copy(), cm.K.copy()
+    past = period(cm, x)
+    assert np.max(np.abs(cm.H - H0) / np.maximum(np.abs(H0), 1e-300)) < 1e-12  # a period later: the same states
+    assert np.max(np.abs(cm.K - K0)) < 1e-12 * np.max(np.abs(K0))
+    scale = np.max(np.abs(past))
+    full, rest = [], []
+    for H in (16, 32, 64):
+        fm = FullMemory(nu, 0.0, h, (H + 1) * M + 2)
+        for j in range(H * M):
+            fm.push(x[j % M] - x.mean())
+        full.append(period(fm, x - x.mean()))
+        cr = CompressedMemory(nu, 0.0, h, 400 * M)
+        for j in range(H * M):
+            cr.push(x[j % M])
+        rest.append(period(cr, x))
+    d_full = [np.max(np.abs(f - past)) / scale for f in full]
+    d_rest = [np.max(np.abs(r - past)) / scale for r in rest]
+    assert all(0.35 < b / a < 0.45 for a, b in zip(d_full, d_full[1:])), d_full
+    assert all(0.75 < b / a < 0.85 for a, b in zip(d_rest, d_rest[1:])), d_rest
+    p = 2 ** (2 - nu) - 1
+    extrapolated = [np.max(np.abs(b + (b - a) / p - past)) / scale for a, b in zip(full, full[1:])]
+    assert extrapolated[1] < 0.3 * extrapolated[0] and extrapolated[1] < 4e-6, extrapolated
+
+
+@pytest.mark.slow
+def test_band_orbit_agrees_with_the_recurrence_started_on_it_with_the_infinite_past():
+    """Issue 26 part 3 (docs/orbits.md): the PID loop's band orbit at 75.157 rad/s (alpha = 0.68, not half-wave
+    symmetric: the element's input has a mean) against the compressed recurrence started on it with the memory's
+    infinite periodic past: 1e-6 |S_1| in S_0..S_6 after the step's extrapolation (measured 8.5e-8; the finest
+    step, 16000 a period, alone is off by 1.1e-6). Independent check of that past: the recurrence whose memory had
+    32 and 64 periods from rest differs from it by about 1e-2 |S_1|, falling as (time since rest)**(alpha - 1); the
+    approach per period is the loop's slow mode (0.94, below 1)."""
+    from higsym.bifurcation import check_on_orbit
+
+    o = periodic_orbit(pid_loop(0.68), BAND, symmetry="none")
+    c = check_on_orbit(o, cross_check=(32, 64))
+    assert np.max(c.extrapolated) < 1e-6 and np.max(c.raw) > 3 * np.max(c.extrapolated), (c.extrapolated, c.raw)
+    assert abs(c.step_order - 2) < 0.3
+    assert np.all(np.diff(c.history_differences) < 0) and c.history_differences[-1] > 1e-3
+    assert abs(c.history_exponent - 0.32) < 0.05, c.history_exponent
+    assert 0.5 < c.approach < 1 and c.memory_change < 1e-10
+
+
 def test_symmetry_breaking_pitchfork_of_the_double_well_oscillator():
     """y'' + 0.2 y' - y + y^3 = sin(omega t) (a double well): the symmetric cross-well orbit, followed down from
     1 rad/s, regains stability through a multiplier +1 with omega going on (a pitchfork), then folds. Independent

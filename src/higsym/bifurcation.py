@@ -1058,6 +1058,16 @@ def steady_states(loop, omega: float, ks: Any = (2, 3), source: str = "r", ampli
 
 # --- an orbit against the loop's sampled recurrence started on it --------------------------------------------
 
+#: rounds of the memories' infinite periodic past (:class:`_InfinitePastPeriodMap`): one period of the orbit's input
+#: then each memory set to the periodic steady state of what it took in that period; a memory fed by another (the
+#: filter behind the core) is exact once the one before it is, so the rounds repeat until the states stand still
+PAST_ROUNDS = 4
+#: the linear states' move, relative to their swing on the orbit, of the start next to it (:func:`check_on_orbit`)
+APPROACH_KICK = 1e-4
+#: a memory's exponentials slower than this over a period are lumped into one decaying mode (:func:`_lump_slow_modes`)
+SLOW_MODES = 1e-6
+
+
 class _RecordedPeriodMap(_CompressedPeriodMap):
     """:class:`~higsym.orbit._CompressedPeriodMap` that records the element's input over each period."""
 
@@ -1080,22 +1090,150 @@ class _RecordedPeriodMap(_CompressedPeriodMap):
         return out
 
 
+def _periodic_steady_state(E: np.ndarray, f: np.ndarray, mean_free: bool) -> np.ndarray:
+    """The state after the last of ``f`` (``f[:, k]``, ``k = 0..M-1``, oldest first) of ``S <- E*S + f`` (per row)
+    for ``f`` repeated forever: ``sum_m E**m f[-1-m]/(1 - E**M)``, written as ``mean(f)/(1 - E)`` (0 when
+    ``mean_free``: the slopes of a periodic signal) plus ``sum_m (E**m - 1) f~[-1-m]/(1 - E**M)`` of the mean-free
+    part ``f~`` (whose plain sum is 0), so that rows with ``E`` next to 1 lose no digits; ``E == 1`` takes the limit
+    ``-m/M`` of the factor (the mean-free part of a pure sum)."""
+    M = f.shape[1]
+    m = np.arange(M)
+    near = E > 0.5
+    lE = np.log1p(np.where(near, E, 1.0) - 1.0)  # E - 1 is exact
+    one = E >= 1.0
+    power = np.where(near[:, None], np.expm1(np.multiply.outer(lE, m)), np.power.outer(E, m) - 1.0)  # E**m - 1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(one[:, None], -m[None, :] / M,
+                          power / np.where(near, -np.expm1(M * lE), 1.0 - E ** M)[:, None])
+        base = np.where(one | mean_free, 0.0, f.mean(axis=1) / (1.0 - E))
+    tilde = f - f.mean(axis=1, keepdims=True)
+    return base + np.sum(factor * tilde[:, ::-1], axis=1)
+
+
+def _lump_slow_modes(mem, period: float) -> None:
+    """The exponentials of a memory slower than ``SLOW_MODES/period`` (the rate-0 node that lumps those far below
+    ``1/horizon`` among them) made one decaying mode, at the fastest of their rates with the sum of their weights.
+
+    Over an infinite past whose input has a mean, a rate-0 node would add the mean forever (``J`` would drift by
+    ``w_0*mean`` a unit time) where the exponentials it stands for forget it; and a slow mode holds ``mean/rate``,
+    so that the memory's value (``I^alpha`` of the mean over the whole past) grows to ``1e4`` and more, whose
+    rounding the stepper's differences of it then carry (the orbit's mean moved by 1.8e-6 of ``|S_1|`` between two
+    kernel fits at 8000 steps a period; 0 when lumped). In the periodic steady state every mode with
+    ``rate*period << 1`` adds its weight times the same mean-free signal, to first order in ``rate*period``, so
+    lumping them moves the orbit by about ``SLOW_MODES`` of their share: measured at 75.157 rad/s, 8000 steps, the
+    harmonics moved by 1.6e-8, 1e-9 and < 1e-9 of ``|S_1|`` for ``SLOW_MODES`` = 1e-4, 1e-5 and 1e-7 against 1e-6."""
+    h = mem.h
+    rate = -np.log(mem.E) / h  # the rate-0 node: 0
+    slow = np.flatnonzero(rate * period < SLOW_MODES)
+    if slow.size == 0:
+        return
+    keep = int(slow[np.argmax(rate[slow])])
+    z = float(rate[keep]) * h
+    if z == 0.0:  # nothing but the rate-0 node: a rate below the slowest exponential's and the threshold
+        fast = rate[rate > 0]
+        z = min(SLOW_MODES / period, float(np.min(fast)) / 2 if fast.size else math.inf) * h
+    phi1, psi = 1 - z / 2 + z * z / 6, 0.5 - z / 6 + z * z / 24  # as CompressedMemory for z < 1e-4
+    mem.w_far[keep] = float(np.sum(mem.w_far[slow]))
+    mem.E[keep], mem.a[keep], mem.b[keep], mem.c[keep] = math.exp(-z), h * (phi1 - psi), h * psi, h * phi1
+    others = slow[slow != keep]
+    mem.w_far[others] = mem.E[others] = mem.a[others] = mem.b[others] = mem.c[others] = 0.0  # idle from here
+    mem.H[others] = mem.K[others] = 0.0
+
+
+def _set_periodic_past(mem, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A :class:`~higsym.timedomain.memory.CompressedMemory` set to the infinite periodic past of its input: ``q``
+    holds the sample that left its local window (``ring[local]``) before one period of pushes and after each; its
+    exponentials' ``H`` and ``K`` become the periodic steady states (:func:`_periodic_steady_state`), the start's
+    step ``x0`` is removed. Returns the changes of ``H`` and ``K``."""
+    H0, K0 = mem.H.copy(), mem.K.copy()
+    fH = np.outer(mem.a, q[:-1]) + np.outer(mem.b, q[1:])
+    fK = np.outer(mem.c, np.diff(q) / mem.h)
+    mem.H[:] = _periodic_steady_state(mem.E.copy(), fH, False)
+    mem.K[:] = _periodic_steady_state(mem.E.copy(), fK, True)
+    mem.x0 = 0.0
+    return mem.H - H0, mem.K - K0
+
+
+class _InfinitePastPeriodMap(_RecordedPeriodMap):
+    """:class:`_RecordedPeriodMap` whose memories hold the orbit's infinite periodic past instead of a finite one.
+
+    Each exponential of a :class:`~higsym.timedomain.memory.CompressedMemory` is a linear, time-invariant recursion
+    in the samples leaving the local window (``H <- E*H + a*x_k + b*x_{k+1}``, ``K <- E*K + c*(x_{k+1} - x_k)/h``),
+    so for an input that has been periodic forever its state at a phase is the one-period response from zero over
+    ``1 - E**M`` (:func:`_periodic_steady_state`), exact for every ``E < 1``. The modes slower than ``SLOW_MODES``
+    a period, the lumped rate-0 node of a memory without decay among them, are made one decaying mode
+    (:func:`_lump_slow_modes`); the step at the start (``x0``) is removed; the local window (ring) already holds
+    the last samples. The finite history before (``history`` periods) only brings the window, the modes and the
+    tolerances' scales on. One round: one period
+    of the orbit's input, recording each memory's leaving samples, then each memory set to its steady state, the
+    stepper's last memory values (``J``, ``_J_prev``, ``r``) moved with it; ``PAST_ROUNDS`` rounds (the filter
+    behind the core takes the core's output, periodic once the core's memory is), then one period more, whose
+    end is the map's state. ``change``: the largest relative change of a memory's states in the last round.
+    """
+
+    def __init__(self, orbit: PeriodicOrbit, steps: int, history: int, rounds: int = PAST_ROUNDS):
+        from .timedomain.memory import CompressedMemory
+        from .timedomain.stepper import Stepper
+
+        super().__init__(orbit, steps, history)
+        M, h = self.M, self.h
+        V = np.zeros(M // 2 + 1, dtype=complex)
+        n = min(V.size - 1, orbit.harmonics["v"].size - 1)
+        V[:n] = orbit.harmonics["v"][:n]
+        v = np.fft.irfft(V * M, n=M)
+        s = int(round(orbit.t[orbit._integrator_midpoint()] / h)) % M  # where the history left the runner
+        memories = [o for o in self.objects if isinstance(o, CompressedMemory)]
+        owner = {id(o.memory): o for o in self.objects if isinstance(o, Stepper)}
+        for mem in memories:
+            _lump_slow_modes(mem, M * h)
+        self.change = 0.0
+        w_prev = float(self.base[self.nx])
+        for r in range(rounds + 1):
+            q = np.empty((len(memories), M + 1))  # the sample that left each window, before and after each step
+            q[:, 0] = [mem.ring[mem.local] for mem in memories]
+            for j in range(M):
+                w_prev = self.runner.step(float(v[(s + j) % M]))
+                for i, mem in enumerate(memories):
+                    q[i, j + 1] = mem.ring[mem.local]
+            if r == rounds:
+                break
+            self.change = 0.0
+            for i, mem in enumerate(memories):
+                x0 = mem.x0
+                dH, dK = _set_periodic_past(mem, q[i])
+                self.change = max(self.change, float(np.max(np.abs(dH)) / max(float(np.max(np.abs(mem.H))), 1e-300)),
+                                  float(np.max(np.abs(dK)) / max(float(np.max(np.abs(mem.K))), 1e-300)))
+                st = owner.get(id(mem))
+                if st is not None:  # the stepper's memory values at the last two samples, moved with the states
+                    st.J += st.omega_h * float(mem.w_far @ dH)
+                    back = np.divide(dH, mem.E, out=np.zeros_like(dH), where=mem.E > 0)  # one sample before
+                    st._J_prev += st.omega_h * float(mem.w_far @ back)
+                    st.r += st.omega_h * (float(mem.w_far @ dK) - x0 * mem.kernel(mem.j * h))
+        self.saved = [(o, {k: (x.copy() if isinstance(x, np.ndarray) else list(x) if isinstance(x, list) else x)
+                           for k, x in vars(o).items()}) for o in self.objects]
+        self.base = np.concatenate([orbit._linear_state(s * h), [w_prev], self._read()])
+
+
 @dataclass
 class OnOrbitCheck:
     """:func:`check_on_orbit`: the orbit against the loop's sampled recurrence started on it.
 
     ``n``: the harmonics compared (``0`` is the mean ``S_0``); every difference is ``|S_n(recurrence) -
-    S_n(orbit)|/|S_1|`` over the last of ``periods`` periods: ``raw`` at the finest step and the first
-    history, ``step_extrapolated`` after Richardson's extrapolation in the step (observed order
-    ``step_order``), ``extrapolated`` after the history's extrapolation too (below). The memory is
-    brought onto the orbit by ``history`` periods of the orbit's input from a zero crossing; the
-    history before is missing, and its effect decays algebraically in the history's length ``H``
-    (as ``H**(alpha - 1)`` when the element's input has a mean, ``H**(alpha - 2)`` otherwise):
-    ``history_exponent`` is the decay observed from ``H, 2H, 4H`` (at the coarsest step), whose
-    geometric extrapolation ``H -> inf`` is added to the step-extrapolated value. ``deviation[p]``:
-    ``max_n`` of the difference in period ``p`` (finest step); ``change[p]``: the period-to-period change
-    of ``S_1``; ``approach``: its decay per period (a fit of its logarithm from the second period while it
-    stands above 3 times its floor): the leading multiplier's magnitude.
+    S_n(orbit)|/|S_1|`` over the last of ``periods`` periods: ``raw`` at the finest step, ``step_extrapolated``
+    after Richardson's extrapolation in the step (observed order ``step_order``, from ``S_1``); ``extrapolated`` is
+    the same (the memories hold the orbit's infinite periodic past, :class:`_InfinitePastPeriodMap`, so nothing
+    else is left to extrapolate). ``histories``: the finite histories (periods of the orbit's input from rest,
+    the route of :meth:`~higsym.orbit.PeriodicOrbit.stability`) run at the coarsest step as an independent check
+    of that past, ``history_differences`` their ``max_n`` difference from the infinite past's run and
+    ``history_exponent`` its decay exponent in the time since rest (``H + periods - 1/2`` periods at the last
+    period; ``1 - alpha`` when the element's input has a mean, ``2 - alpha`` otherwise); ``nan`` without them.
+    ``memory_change``: the relative change of the memories' states in the last round of their steady state (at the
+    finest step). ``deviation[p]``: ``max_n`` of the difference in period ``p`` (finest step); ``change[p]``: the
+    period-to-period change of ``S_1``;
+    ``approach``: the decay per period of the distance (``max_n``) between the recurrence started on the orbit and
+    started next to it (the loop's linear states moved by ``APPROACH_KICK`` of their swing), ``2*periods`` periods
+    at the coarsest step (a fit of its logarithm over the second half of the periods from the second on while it
+    stands above 1e-4 of its start): the leading multiplier's magnitude.
 
     Examples
     --------
@@ -1118,17 +1256,21 @@ class OnOrbitCheck:
     change: np.ndarray = field(repr=False)
     approach: float = math.nan
     seconds: float = 0.0
+    history_differences: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    memory_change: float = 0.0
 
 
-def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 4000), history: int = 250,
-                   periods: int = 20, n_max: int = 6) -> OnOrbitCheck:
+def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (4000, 8000, 16000), history: int = 8,
+                   periods: int = 20, n_max: int = 6, cross_check: tuple = ()) -> OnOrbitCheck:
     """Iterate the loop's sampled recurrence with the memory compressed (:class:`~higsym.orbit._CompressedPeriodMap`,
     the route of :meth:`~higsym.orbit.PeriodicOrbit.stability`) ``periods`` periods from the orbit's state and
     compare the harmonics ``n = 0..n_max`` of the error over the last period with the orbit's
-    (:class:`OnOrbitCheck`): at each ``steps_per_period`` with ``history`` periods of the orbit's input before,
-    and at the first of them with ``2*history`` and ``4*history`` too (the missing history's decay). ``e`` is
-    taken from the element's input, ``E_n = V_n/pre(j*n*omega)``. For elements without memory the history is
-    irrelevant (it is run all the same).
+    (:class:`OnOrbitCheck`), at each ``steps_per_period``, Richardson-extrapolated in the step. The memories hold
+    the orbit's infinite periodic past (:class:`_InfinitePastPeriodMap`: each exponential at the periodic steady
+    state of the orbit's input, after ``history`` periods of it from rest that bring the rest of the element on);
+    ``cross_check``: finite histories (periods from rest, no steady state) run at the coarsest step, whose
+    difference from it must decay as ``H**(alpha - 1)`` (an input with a mean) or faster. ``e`` is taken from the
+    element's input, ``E_n = V_n/pre(j*n*omega)``. For elements without memory the past is irrelevant.
 
     Examples
     --------
@@ -1137,7 +1279,7 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 
     >>> from higsym.loop import Loop
     >>> s = ct.tf("s")
     >>> o = Loop(ct.tf([1], [1, 0.2, 1]), FractionalHIGS(0.5, 1, 1), pre=1 + 0.3 / s).periodic_orbit(0.3)
-    >>> c = check_on_orbit(o, steps_per_period=(100, 200), history=8, periods=4, n_max=3)
+    >>> c = check_on_orbit(o, steps_per_period=(100, 200), history=4, periods=4, n_max=3)
     >>> c.n.tolist(), bool(c.raw[1] < 1e-2)
     ([0, 1, 2, 3], True)
     """
@@ -1149,6 +1291,7 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 
     steps = tuple(_params.check_integer("steps_per_period", M, 16) for M in steps_per_period)
     if not steps:
         raise ValueError("steps_per_period must hold at least one number of steps")
+    cross = tuple(_params.check_integer("cross_check", H, 4) for H in cross_check)
     t0 = time.perf_counter()
     w = orbit.omega
     ns = np.arange(n_max + 1)
@@ -1156,12 +1299,14 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 
     exact = orbit.harmonics["v"][ns] / pre
     S1 = abs(exact[1])
 
-    def run(M, H):
-        pm = _RecordedPeriodMap(orbit, M, H)
-        start = int(round(orbit.t[orbit._integrator_midpoint()] / pm.h)) % M
-        return pm.record(periods)[:, ns] * np.exp(-1j * ns * w * start * pm.h) / pre  # the record starts there
+    def run(pm, count=periods):
+        start = int(round(orbit.t[orbit._integrator_midpoint()] / pm.h)) % pm.M
+        return pm.record(count)[:, ns] * np.exp(-1j * ns * w * start * pm.h) / pre  # the record starts there
 
-    records = {M: run(M, history) for M in steps}
+    records, memory_change = {}, 0.0
+    for M in steps:
+        pm = _InfinitePastPeriodMap(orbit, M, history)
+        records[M], memory_change = run(pm), pm.change
     finals = [records[M][-1] for M in steps]
     order = 2.0
     if len(finals) >= 3 and abs(finals[-1][1] - finals[-2][1]) > 0 and abs(finals[-2][1] - finals[-3][1]) > 0:
@@ -1169,30 +1314,38 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (1000, 2000, 
     stepped = finals[-1]
     if len(finals) >= 2:
         stepped = finals[-1] + (finals[-1] - finals[-2]) / (2.0 ** min(max(order, 1.0), 4.0) - 1)
-    # the missing history: H, 2H, 4H at the coarsest step, extrapolated geometrically in H
-    E1, E2, E4 = finals[0], run(steps[0], 2 * history)[-1], run(steps[0], 4 * history)[-1]
-    d1, d2 = E2 - E1, E4 - E2
-    lead = int(np.argmax(np.abs(d1)))
-    ratio = float(np.real(d2[lead] / d1[lead])) if abs(d1[lead]) > 0 else 0.0
-    exponent = -math.log2(abs(ratio)) if 0 < abs(ratio) < 1 else math.nan
-    tail = d2 * ratio / (1 - ratio) if 0 < ratio < 1 else np.zeros_like(d2)
-    best = stepped + (E4 + tail - E1)
+    # the independent check of the infinite past: finite histories from rest at the coarsest step
+    differences = np.array([float(np.max(np.abs(run(_RecordedPeriodMap(orbit, steps[0], H))[-1] - finals[0]))) / S1
+                            for H in cross])
+    exponent = math.nan
+    if differences.size >= 2 and np.all(differences > 0):
+        # in the time since rest at the last period compared: the history and the periods recorded after it
+        exponent = float(-np.polyfit(np.log(np.add(cross, periods - 0.5)), np.log(differences), 1)[0])
     E = records[steps[-1]]
     dev = np.max(np.abs(E - exact), axis=1) / S1
     change = np.abs(np.diff(E[:, 1])) / S1
-    # the approach: the change's decay per period (a least-squares fit of its logarithm, the first period, which
-    # holds the start's own jump, left out) while it stands above 3 times its floor (rounding, the algebraic tail)
+    # the approach: the recurrence at the coarsest step started next to the orbit (its linear states moved by
+    # APPROACH_KICK of their swing) against the one started on it, 2*periods periods; their distance's decay per
+    # period (a least-squares fit of its logarithm over the second half, where the slowest mode leads, of the
+    # periods from the second on while it stands above 1e-4 of its start)
+    pm = _InfinitePastPeriodMap(orbit, steps[0], history)
+    on = run(pm, 2 * periods)
+    kick = np.zeros(pm.base.size)
+    kick[:pm.nx] = APPROACH_KICK * pm.swing
+    pm.base = pm.base + kick
+    distance = np.max(np.abs(run(pm, 2 * periods) - on), axis=1) / S1
     approach = math.nan
-    c = change[1:]
+    c = distance[1:]
+    c = c[:int(np.argmax(c < 1e-4 * distance[0])) if np.any(c < 1e-4 * distance[0]) else c.size]
+    c = c[c.size // 2:]
     if c.size >= 3 and np.all(c > 0):
-        floor = float(np.median(c[-max(2, c.size // 4):]))
-        below = np.flatnonzero(c <= 3 * floor)
-        c = c[:max(int(below[0]) if below.size else c.size, 3)]
         approach = float(np.exp(np.polyfit(np.arange(c.size), np.log(c), 1)[0]))
-    return OnOrbitCheck(n=ns, steps_per_period=steps, histories=(history, 2 * history, 4 * history), periods=periods,
-                        raw=np.abs(finals[-1] - exact) / S1, step_extrapolated=np.abs(stepped - exact) / S1,
-                        extrapolated=np.abs(best - exact) / S1, step_order=order, history_exponent=exponent,
-                        deviation=dev, change=change, approach=approach, seconds=time.perf_counter() - t0)
+    best = np.abs(stepped - exact) / S1
+    return OnOrbitCheck(n=ns, steps_per_period=steps, histories=cross, periods=periods,
+                        raw=np.abs(finals[-1] - exact) / S1, step_extrapolated=best, extrapolated=best.copy(),
+                        step_order=order, history_exponent=exponent, deviation=dev, change=change, approach=approach,
+                        seconds=time.perf_counter() - t0, history_differences=differences,
+                        memory_change=memory_change)
 
 
 __all__ = ["EVENT_KINDS", "SUBHARMONIC_BELOW", "SUBHARMONIC_SETTLE", "PolynomialElement", "Branch", "BranchEvent",
