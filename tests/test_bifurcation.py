@@ -230,9 +230,9 @@ def test_infinite_periodic_past_of_a_memory_is_the_limit_of_long_histories():
     t = np.arange(M) * h
     x = 1.3e-3 + 0.014 * np.sin(75 * t) + 0.002 * np.cos(150 * t + 0.3) + 0.002 * np.sin(225 * t)
 
-    def period(mem, signal):
+    def period(mem, signal):  # the value's increments and the derivative, each over its largest on the orbit
         out = np.array([mem.push(signal[j % M]) for j in range(M)])
-        return np.concatenate([np.diff(out[:, 0]), out[:, 1]])  # the value's increments and the derivative
+        return np.stack([np.diff(out[:, 0]), out[1:, 1]])
 
     cm = CompressedMemory(nu, 0.0, h, 400 * M)
     _lump_slow_modes(cm, T)
@@ -247,7 +247,7 @@ def test_infinite_periodic_past_of_a_memory_is_the_limit_of_long_histories():
     past = period(cm, x)
     assert np.max(np.abs(cm.H - H0) / np.maximum(np.abs(H0), 1e-300)) < 1e-12  # a period later: the same states
     assert np.max(np.abs(cm.K - K0)) < 1e-12 * np.max(np.abs(K0))
-    scale = np.max(np.abs(past))
+    scale = np.max(np.abs(past), axis=1, keepdims=True)
     full, rest = [], []
     for H in (16, 32, 64):
         fm = FullMemory(nu, 0.0, h, (H + 1) * M + 2)
@@ -258,12 +258,12 @@ def test_infinite_periodic_past_of_a_memory_is_the_limit_of_long_histories():
         for j in range(H * M):
             cr.push(x[j % M])
         rest.append(period(cr, x))
-    d_full = [np.max(np.abs(f - past)) / scale for f in full]
-    d_rest = [np.max(np.abs(r - past)) / scale for r in rest]
+    d_full = [np.max(np.abs(f - past) / scale) for f in full]
+    d_rest = [np.max(np.abs(r - past) / scale) for r in rest]
     assert all(0.35 < b / a < 0.45 for a, b in zip(d_full, d_full[1:])), d_full
     assert all(0.75 < b / a < 0.85 for a, b in zip(d_rest, d_rest[1:])), d_rest
     p = 2 ** (2 - nu) - 1
-    extrapolated = [np.max(np.abs(b + (b - a) / p - past)) / scale for a, b in zip(full, full[1:])]
+    extrapolated = [np.max(np.abs(b + (b - a) / p - past) / scale) for a, b in zip(full, full[1:])]
     assert extrapolated[1] < 0.3 * extrapolated[0] and extrapolated[1] < 4e-6, extrapolated
 
 
