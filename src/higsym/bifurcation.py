@@ -72,6 +72,8 @@ from .orbit import (
     _real_system,
     periodic_orbit,
 )
+from .timedomain.memory import CompressedMemory
+from .timedomain.stepper import Stepper
 
 #: relative step in ``omega`` of the central differences ``dR/domega``
 OMEGA_STEP = 1e-6
@@ -1172,9 +1174,6 @@ class _InfinitePastPeriodMap(_RecordedPeriodMap):
     """
 
     def __init__(self, orbit: PeriodicOrbit, steps: int, history: int, rounds: int = PAST_ROUNDS):
-        from .timedomain.memory import CompressedMemory
-        from .timedomain.stepper import Stepper
-
         super().__init__(orbit, steps, history)
         M, h = self.M, self.h
         V = np.zeros(M // 2 + 1, dtype=complex)
