@@ -296,7 +296,7 @@ for _module in list(_sys.modules.values()):
 del _sys, _plt, _module
 """
 
-#: this process's kept kernel (:func:`_execute_notebook` with ``keep_kernel``): a manager, or None
+#: this process's kept kernel (:func:`_execute_notebook` with ``keep_kernel``): its manager, or empty
 _KEPT_KERNEL: list = []
 
 
