@@ -1091,7 +1091,10 @@ class PeriodicOrbit:
         order = np.argsort(-np.abs(mu))
         mu, vecs = mu[order], vecs[:, order]
         alpha = min((float(o.nu) for o in pm.objects if isinstance(o, CompressedMemory)), default=1.0)
-        history_error = float(history ** (alpha - 2))
+        # the missing history's relative error: history**(alpha - 2) for an input without a mean; an orbit with one
+        # (not half-wave symmetric) misses its mean's past too, which decays only as history**(alpha - 1)
+        # (docs/orbits.md; higsym.bifurcation.check_on_orbit sets that past exactly)
+        history_error = float(history ** (alpha - (2 if self.half_wave_symmetric else 1)))
         margin = max(100 * delta, pm.kernel_error)
         own = _memory_multipliers(mu, np.exp(-pm.rates * (2 * math.pi / self.omega)), mu.size - pm.loop_states,
                                   margin)
