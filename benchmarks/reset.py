@@ -13,8 +13,8 @@
 3. The tasks of ``higsym reproduce`` (issue 22), CPU seconds on a cold cache: ``_reset_control_task()``
    (``pid_comparison`` and ``cglp_table``; target 6) and the reset elements' points of the verification
    gate (``verify_point("reset", row)`` over ``RESET_GRID``; target 4), and one gate point's simulated
-   steady state with the compiled periods (:class:`higsym.reset.CompiledSteadyState`) against the
-   generic map's Python loop.
+   steady state with the compiled periods (:class:`higsym.periodic.SimulatedPeriodicMap` through the reset
+   runner's ``run_loop``) against the same map's Python loop (``run_loop`` hidden).
 
 ``--quick``: the accuracy table at half the steps, the pid_comparison without orbits; ``--tasks``: part 3 only.
 """
@@ -83,8 +83,9 @@ def tasks(unit: float) -> list[str]:
 
     os.environ["HIGSYM_CACHE_DIR"] = tempfile.mkdtemp(prefix="higsym-bench-")  # cold: nothing from a cache
     from higsym import reproduce, verification
-    from higsym.element import ElementBase
-    from higsym.reset import GFORE
+    from higsym.reset import GFORE, ResetRunner
+
+    run_loop = ResetRunner.run_loop
 
     lines = [f"{'what':>52} {'CPU [s]':>9} {'x calibration':>14} {'target':>7}"]
     t0 = time.process_time()
@@ -98,12 +99,16 @@ def tasks(unit: float) -> list[str]:
     lines.append(f"{'the reset points of the gate (9 x verify_point)':>52} {dt:9.2f} {dt / unit:14.0f} {'4':>7}")
     el = GFORE(2.0, -0.9, 1.0)  # the gate's slowest point: about 300 periods to a steady state
     N = {}
-    for name, fn in (("its simulated harmonics, compiled periods", el.simulated_harmonics),
-                     ("its simulated harmonics, the generic Python loop",
-                      lambda *a, **k: ElementBase.simulated_harmonics(el, *a, **k))):
-        t0 = time.process_time()
-        r = fn(50.0, 15, samples=verification.RESET_SIMULATOR_SAMPLES)
-        dt = time.process_time() - t0
+    for name, hidden in (("its simulated harmonics, compiled periods", False),
+                         ("its simulated harmonics, the generic Python loop", True)):
+        if hidden:  # the map's Python loop, sample by sample
+            ResetRunner.run_loop = None
+        try:
+            t0 = time.process_time()
+            r = el.simulated_harmonics(50.0, 15, samples=verification.RESET_SIMULATOR_SAMPLES)
+            dt = time.process_time() - t0
+        finally:
+            ResetRunner.run_loop = run_loop
         lines.append(f"{name:>52} {dt:9.2f} {dt / unit:14.0f} {'-':>7}")
         N[name] = r.N
     a, b = N.values()

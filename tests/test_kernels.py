@@ -291,19 +291,21 @@ def test_without_numba_the_loop_steps_in_python(monkeypatch):
 
 
 @pytest.mark.parametrize("row", range(9))
-def test_compiled_reset_steady_state_is_the_simulated_one(row):
-    """The reset elements' periodic steady state, a compiled period at a time: the generic map's samples, modes,
-    jumps and convergence record, bit for bit, on the verification grid's points (fewer samples)."""
+def test_compiled_reset_steady_state_is_the_simulated_one(row, monkeypatch):
+    """The reset elements' periodic steady state, a compiled period at a time (SimulatedPeriodicMap through the
+    runner's run_loop): the Python loop's samples, modes, jumps and convergence record, bit for bit, on the
+    verification grid's points (fewer samples)."""
     from higsym.periodic import SimulatedPeriodicMap
-    from higsym.reset import CompiledSteadyState
+    from higsym.reset import ResetRunner
     from higsym.verification import RESET_GRID, reset_element
 
     omega_r, gamma_r, k, omega, _ = RESET_GRID[row]
     el = reset_element(omega_r, gamma_r, k)
-    a, b = (cls(el, float(omega), 256, "paper", el.settle_periods)
-            for cls in (CompiledSteadyState, SimulatedPeriodicMap))
+    a, b = (SimulatedPeriodicMap(el, float(omega), 256, "paper", el.settle_periods) for _ in range(2))
     v = np.sin(np.arange(256) * (2 * np.pi / 256))
-    (wa, ma, ja), (wb, mb, jb) = a.steady_state(v), b.steady_state(v)
+    wa, ma, ja = a.steady_state(v)
+    monkeypatch.setattr(ResetRunner, "run_loop", None)  # the Python loop, sample by sample
+    wb, mb, jb = b.steady_state(v)
     assert np.array_equal(wa, wb) and np.array_equal(ma, mb) and ja == jb
     assert a.steady_state_change == b.steady_state_change or (np.isnan(a.steady_state_change)
                                                              and np.isnan(b.steady_state_change))

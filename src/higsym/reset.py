@@ -42,7 +42,6 @@ from .element import ElementBase, Sector
 from .periodic import SimulatedPeriodicMap
 from .timedomain import _kernels
 from .timedomain import blocks as B
-from .timedomain.simulator import SimulatedHarmonics, Simulation
 
 
 def generated_kernels():
@@ -330,35 +329,6 @@ class ResetPeriodicMap(SimulatedPeriodicMap):
         return {"x": float(self.last["w"][index] / self.gain)}
 
 
-class CompiledSteadyState(SimulatedPeriodicMap):
-    """:class:`~higsym.periodic.SimulatedPeriodicMap` whose :meth:`steady_state` runs each period of the reset
-    runner in one compiled call (:meth:`ResetRunner.run_loop`): the same rule (periods until two agree to
-    ``1e-13`` of the output, at most ``max_periods``), the same samples, modes and jumps, bit for bit.
-
-    Examples
-    --------
-    >>> pm = CompiledSteadyState(GFORE(1.0, 0.5), 1.0, 64, "paper")
-    >>> v = np.sin(np.arange(64) * (2 * np.pi / 64))
-    >>> w, mode, jumps = pm.steady_state(v)
-    >>> ref = SimulatedPeriodicMap(GFORE(1.0, 0.5), 1.0, 64, "paper").steady_state(v)
-    >>> bool(np.array_equal(w, ref[0])), jumps == ref[2]
-    (True, True)
-    """
-
-    def steady_state(self, v: np.ndarray, upto: int | None = None):
-        """``(w, mode, jumps)`` of the periodic steady state for the samples ``v`` of one period
-        (:meth:`higsym.periodic.SimulatedPeriodicMap.steady_state`); ``upto`` as there."""
-        if upto is not None or not _kernels.ENABLED:
-            return super().steady_state(v, upto)
-        M, h = self.M, self.T / self.M
-        runner = self.element.runner(h, self.max_periods * M + 1, variant=self.variant)
-        out = B.periodic_steady_state(self.element, runner, v, self.max_periods, h)
-        if out is None:  # pragma: no cover - the reset runner always offers run_loop with numba
-            return super().steady_state(v, upto)
-        w, mode, jumps, self.steady_state_change = out
-        return w, mode, jumps
-
-
 class ResetElement(ElementBase):
     """The generalized first-order reset element (module docstring); the base of the three classes.
 
@@ -537,33 +507,6 @@ class ResetElement(ElementBase):
         x = float((state or {}).get("x", 0.0)) + float(impulse)
         return ResetRunner(omega_r, gamma_r, k, h, x)
 
-    def simulated_harmonics(self, omega: float, n_max: int, samples: int = 4096, variant: str = "paper",
-                            e_hat: float = 1.0):
-        """``N_n``, ``n = 1..n_max``, from the FFT of the simulated periodic steady state for ``e_hat*sin(omega*t)``
-        (route 3): :meth:`higsym.element.ElementBase.simulated_harmonics` with each period of the runner in one
-        compiled call (:class:`CompiledSteadyState`, the same numbers).
-
-        Examples
-        --------
-        >>> from higsym.element import ElementBase
-        >>> s = GFORE(1.0, 0.5).simulated_harmonics(1.0, 3, samples=512)
-        >>> bool(np.array_equal(s.N, ElementBase.simulated_harmonics(GFORE(1.0, 0.5), 1.0, 3, samples=512).N))
-        True
-        >>> bool(abs(s.N[0] - GFORE(1.0, 0.5).describing_function(1.0)) < 1e-4)   # second order in the step
-        True
-        """
-        w = _params.check_positive_scalar("omega", omega)
-        eh = _params.check_positive_scalar("e_hat", e_hat)
-        samples = _params.check_integer("samples", samples, 8)
-        _params.check_integer("n_max", n_max, 1, samples // 2, high_open=True)
-        t = np.arange(samples) * (2 * math.pi / w / samples)
-        pm = CompiledSteadyState(self, w, samples, variant, self.settle_periods)
-        u, mode, jumps = pm.steady_state(eh * np.sin(w * t))
-        n = np.arange(1, n_max + 1)
-        sim = Simulation(t=t, e=eh * np.sin(w * t), u=u, mode=mode, method="periodic", variant=variant)
-        return SimulatedHarmonics(n=n, N=2j * pm.spectrum(u, jumps)[n] / eh,
-                                  steady_state_change=pm.steady_state_change, simulation=sim)
-
     def periodic(self, omega: float, samples: int, variant: str = "paper") -> ResetPeriodicMap:
         """The exact periodic map (:class:`ResetPeriodicMap`): closed-form harmonics, no simulation."""
         return ResetPeriodicMap(self, omega, samples, variant)
@@ -669,5 +612,5 @@ class GFORE(ResetElement):
         self._given = (omega_r, gamma_r, k)
 
 
-__all__ = ["CleggIntegrator", "CompiledSteadyState", "FORE", "GFORE", "ResetElement", "ResetPeriodicMap", "ResetRunner",
+__all__ = ["CleggIntegrator", "FORE", "GFORE", "ResetElement", "ResetPeriodicMap", "ResetRunner",
            "check_reset_ratio", "generated_kernels"]
