@@ -68,6 +68,7 @@ from .orbit import (
     _linear_state_on_orbit,
     _LoopHarmonics,
     _not_odd_text,
+    _odd_at,
     _period_map_multipliers,
     _real_system,
     periodic_orbit,
@@ -906,12 +907,9 @@ def subharmonic_orbit(loop, omega: float, k: int, source: str = "r", amplitude: 
     checked = None  # the half-wave class needs an odd element (as periodic_orbit): said by the map, or checked
     if True in classes:
         lh, pe = _Balance(loop, samples, source, a, variant, True, k).at(w)
-        odd = getattr(pe, "odd", None)
-        if odd is None:
-            probe = np.zeros(lh.k.size, dtype=complex)
-            probe[lh.odd] = V0[lh.odd]
-            checked = _even_defect(pe(probe))
-            odd = checked <= ODD_BELOW
+        probe = np.zeros(lh.k.size, dtype=complex)
+        probe[lh.odd] = V0[lh.odd]
+        odd, checked = _odd_at(pe, probe)
         if not odd and symmetry == "half-wave":
             raise ValueError(_not_odd_text(loop, w, checked))
         if not odd:

@@ -536,11 +536,9 @@ def _oddness(element, loop, lh: _LoopHarmonics) -> tuple[bool, float | None]:
     the element is odd when the output's mean and even harmonics are below :data:`ODD_BELOW` of its odd ones
     (``defect``: that ratio). One input does not prove oddness: each half-wave symmetric orbit found is checked
     the same way (:func:`periodic_orbit`)."""
-    declared = getattr(element, "odd", None)
-    if element.linear is not None:
-        return True, None
+    declared = _declared_oddness(element)
     if declared is not None:
-        return bool(declared), None
+        return declared, None
     V = np.zeros(lh.k.size, dtype=complex)
     V1 = complex(lh.F[0])
     with contextlib.suppress(Exception), warnings.catch_warnings():
@@ -553,6 +551,26 @@ def _oddness(element, loop, lh: _LoopHarmonics) -> tuple[bool, float | None]:
     V[1] = V1
     if V.size > 4:
         V[3] = 0.3 * abs(V1) * np.exp(0.7j)
+    return _odd_at(element, V)
+
+
+def _declared_oddness(element) -> bool | None:
+    """What a periodic map says of its element's oddness: ``True`` for a linear one, its ``odd`` attribute
+    otherwise (``None``: not said)."""
+    if getattr(element, "linear", None) is not None:
+        return True
+    declared = getattr(element, "odd", None)
+    return None if declared is None else bool(declared)
+
+
+def _odd_at(element, V: np.ndarray) -> tuple[bool, float | None]:
+    """``(odd, defect)`` of the periodic map ``element``: as it says (:func:`_declared_oddness`, ``defect``
+    ``None``), else from its output at the half-wave antisymmetric input ``V`` (``defect``: the output's mean and
+    even harmonics over its odd ones, odd below :data:`ODD_BELOW`). :func:`_oddness` and the subharmonic orbits
+    of :mod:`higsym.bifurcation` share it."""
+    declared = _declared_oddness(element)
+    if declared is not None:
+        return declared, None
     defect = _even_defect(element(V))
     return bool(defect <= ODD_BELOW), float(defect)
 
