@@ -1025,9 +1025,6 @@ class Loop:
         step, finite = runner.step, math.isfinite
         v = float(c_v @ x) + z_v[0]
         fused = getattr(runner, "run_loop", None) if compiled and _advance_compiled is not None else None
-        if fused is None and compiled and _advance_compiled is not None:  # higsym.model.HIGSRunner: its Stepper's
-            fused = getattr(getattr(runner, "stepper", None), "run_loop", None)
-            fused = fused if fused is not None and getattr(runner, "step", None) == runner.stepper.step else None
         if fused is not None:  # the whole sample loop in one compiled call (docs/your_own_element.md)
             feed = LoopFeed(Phi, X, KX, g_w, l_w, c_v, z_v, w, mode, v)
             done = fused(feed)

@@ -149,6 +149,8 @@ class HIGSRunner:
                                impulse=impulse if alpha > 0 else 0.0, u0=state.get("u"))
         self.passed = impulse * min(omega_h, k_h) if alpha == 0 else 0.0
         self.step = self.stepper.step  # the hot path: no extra Python frame per sample
+        if hasattr(self.stepper, "run_loop"):  # the compiled stepper's whole sample loop in one call (Loop.simulate)
+            self.run_loop = self.stepper.run_loop
 
     @property
     def mode(self) -> int:
