@@ -78,3 +78,30 @@ def test_every_python_block_of_the_readme_runs_as_written(index, monkeypatch, tm
         import matplotlib.pyplot as plt
 
         plt.close("all")  # the blocks' figures must not pile up for the tests after them
+
+
+# the user guide's pages: their Python blocks run too, those the README already runs once (the same text) skipped
+GUIDE_PAGES = ("harmonics", "elements", "loops", "timedomain")
+GUIDE_BLOCKS = [(page, i, b) for page in GUIDE_PAGES
+                for i, b in enumerate(re.findall(r"```python\n(.*?)```", (ROOT / "docs" / f"{page}.md").read_text(), re.S))
+                if b not in README_BLOCKS]
+
+
+def test_the_guide_pages_show_python_examples():
+    pages = {page for page, _, b in GUIDE_BLOCKS} | {p for p in GUIDE_PAGES for b in README_BLOCKS
+                                                       if b in (ROOT / "docs" / f"{p}.md").read_text()}
+    assert pages == set(GUIDE_PAGES), f"guide pages without a Python example: {set(GUIDE_PAGES) - pages}"
+
+
+@pytest.mark.parametrize("page,index,block", [
+    pytest.param(p, i, b, marks=[pytest.mark.slow] if any(w in b for w in SLOW_BLOCKS) else [], id=f"{p}:{i}")
+    for p, i, b in GUIDE_BLOCKS])
+def test_every_python_block_of_the_guide_runs_as_written(page, index, block, monkeypatch, tmp_path):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.chdir(tmp_path)
+    try:
+        exec(compile(block, f"docs/{page}.md python block {index}", "exec"), {"__name__": "__main__"})
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close("all")
