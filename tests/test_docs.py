@@ -83,7 +83,8 @@ def test_every_python_block_of_the_readme_runs_as_written(index, monkeypatch, tm
 # the user guide's pages: their Python blocks run too, those the README already runs once (the same text) skipped
 GUIDE_PAGES = ("harmonics", "elements", "loops", "timedomain")
 GUIDE_BLOCKS = [(page, i, b) for page in GUIDE_PAGES
-                for i, b in enumerate(re.findall(r"```python\n(.*?)```", (ROOT / "docs" / f"{page}.md").read_text(), re.S))
+                for i, b in enumerate(re.findall(r"```python\n(.*?)```", (ROOT / "docs" / f"{page}.md").read_text(),
+                                                 re.S))
                 if b not in README_BLOCKS]
 
 
@@ -105,3 +106,17 @@ def test_every_python_block_of_the_guide_runs_as_written(page, index, block, mon
         import matplotlib.pyplot as plt
 
         plt.close("all")
+
+
+def test_the_top_level_namespace_offers_the_loop_api_on_first_use():
+    import subprocess
+    import sys
+
+    code = ("import sys, higsym; before = {m for m in sys.modules if m.startswith('higsym.')}; "
+            "names = [n for n in higsym.__all__ if getattr(higsym, n) is None]; "
+            "print(names, 'higsym.loop' in before, 'higsym.certificates' in before, higsym.Loop.__module__, "
+            "higsym.certify.__module__, 'Loop' in dir(higsym))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["[]", "False", "False", "higsym.loop", "higsym.certificates", "True"]
+    with pytest.raises(AttributeError, match="no attribute 'Lop'"):
+        higsym.Lop  # noqa: B018

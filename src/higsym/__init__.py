@@ -2,7 +2,9 @@
 fractional-order HIGS of Hosseini, Tavazoei, van Eijk and HosseinNia.
 
 The numerical API imports numpy, scipy and mpmath only; SymPy lives in
-:mod:`higsym.symbolic`, imported on request.
+:mod:`higsym.symbolic`, imported on request. The loop, orbit, certificate, reset-control and
+digital-control names (``higsym.Loop``, ``higsym.pid_loop``, ``higsym.certify``, ...) are loaded
+on first use, so ``import higsym`` does not import python-control.
 """
 
 from __future__ import annotations
@@ -16,6 +18,35 @@ from .model import HIGS, FractionalHIGS
 from .reset import FORE, GFORE, CleggIntegrator
 from .switching import regime, regime_boundary_frequency, switching_angle
 from .timedomain.simulator import simulate
+
+# name -> module: loaded on first attribute access (PEP 562), to keep `import higsym` light
+_LAZY = {
+    "Loop": "loop", "LoopResponse": "loop", "DivergenceWarning": "loop", "circle_criterion": "loop",
+    "hosidf_frd": "loop", "pid_loop": "loop",
+    "periodic_orbit": "orbit", "closed_loop_hosidf": "orbit", "verify_orbit": "orbit", "OrbitError": "orbit",
+    "continue_orbit": "bifurcation", "steady_states": "bifurcation", "subharmonic_orbit": "bifurcation",
+    "certify": "certificates", "lmi_certificate": "certificates",
+    "CgLp": "cglp", "reset_cglp": "cglp", "higs_cglp": "cglp",
+    "DiscreteHIGS": "discrete", "DiscreteGeneralizedHIGS": "discrete", "SampledLoop": "discrete",
+    "sampled_pid_loop": "discrete",
+    "harmonic_table": "tables",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'higsym' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "Element",
@@ -39,6 +70,7 @@ __all__ = [
     "switching_angle",
     "simulate",
     "simulated_harmonics",
+    *_LAZY,
     "__version__",
 ]
 
