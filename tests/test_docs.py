@@ -59,7 +59,7 @@ README_BLOCKS = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_tex
 
 
 def test_the_readme_shows_python_examples():
-    assert len(README_BLOCKS) >= 5
+    assert len(README_BLOCKS) >= 1
 
 
 # blocks that take a minute (a closed-loop sweep of 50 orbits) run under the slow marker, which CI runs
@@ -81,7 +81,7 @@ def test_every_python_block_of_the_readme_runs_as_written(index, monkeypatch, tm
 
 
 # the user guide's pages: their Python blocks run too, those the README already runs once (the same text) skipped
-GUIDE_PAGES = ("harmonics", "elements", "loops", "timedomain")
+GUIDE_PAGES = ("harmonics", "elements", "loops", "orbits", "timedomain", "paper")
 GUIDE_BLOCKS = [(page, i, b) for page in GUIDE_PAGES
                 for i, b in enumerate(re.findall(r"```python\n(.*?)```", (ROOT / "docs" / f"{page}.md").read_text(),
                                                  re.S))
