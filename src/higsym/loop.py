@@ -1008,7 +1008,15 @@ class Loop:
     def _run_element(self, t, x, h, N, Phi, Gam, Lam, known_z, known_x, variant, memory, hold, impulse,
                      element_state, compiled):
         """The sample loop: the element's runner, and the state update its output drives (compiled); in one
-        compiled call when the runner offers ``run_loop`` (:mod:`higsym.timedomain.blocks`)."""
+        compiled call when the runner offers ``run_loop`` (:mod:`higsym.timedomain.blocks`).
+
+        Where the runner reports a jump of its output inside the step that ends at a sample (``jumps``, a
+        reset), the linear parts' step is split there: the state at the sample gains the jump's response over
+        the rest of the step (:meth:`~higsym.timedomain.blocks.LoopFeed.split`, exact), the element's input
+        is taken anew, the runner takes its step again from the jump with that input (``amend``, where it
+        offers it), and the next step's slope of the output leaves the jump out: so the reset's time acts on
+        the loop to first order (the period map's saltation term) and the loop is second order in the step
+        with the linear hold (a jump taken at the next sample instead would make it first order)."""
         wi, vi = self.IN["w"], self.OUT["v"]
         runner = self.element.runner(h, N, variant=variant, memory=memory, impulse=impulse, state=element_state)
         x = x + self.B[:, wi] * runner.passed
@@ -1025,8 +1033,9 @@ class Loop:
         step, finite = runner.step, math.isfinite
         v = float(c_v @ x) + z_v[0]
         fused = getattr(runner, "run_loop", None) if compiled and _advance_compiled is not None else None
+        feed = LoopFeed(Phi, X, KX, g_w, l_w, c_v, z_v, w, mode, v, A=np.ascontiguousarray(self.A),
+                        b_w=np.ascontiguousarray(self.B[:, wi]))
         if fused is not None:  # the whole sample loop in one compiled call (docs/your_own_element.md)
-            feed = LoopFeed(Phi, X, KX, g_w, l_w, c_v, z_v, w, mode, v)
             done = fused(feed)
             if done is not None:
                 if done < N or (N and not finite(w[N - 1])):
@@ -1034,15 +1043,24 @@ class Loop:
                     _params.finite_output(self.element, float(w[j]), float(t[j]),
                                           float(c_v @ X[j]) + z_v[j] if j else v)
                 return X, w, mode, runner.state()
-        w_prev = 0.0
+        w_prev, split = 0.0, compiled and _advance_compiled is not None
+        amend = getattr(runner, "amend", None)
         for j in range(N):
             wj = step(v)
+            jumped = 0.0
+            jumps = getattr(runner, "jumps", None) if j and self.nx else None
+            if jumps:  # the jumps inside the step that ends here: the linear parts' step split at each
+                for theta, size in jumps:
+                    v = feed.split(j, (1 - theta) * h, size, split)
+                    jumped += size
+                if amend is not None:
+                    wj = amend(v)
             if not finite(wj):
                 _params.finite_output(self.element, wj, float(t[j]), v)
             w[j] = wj
             mode[j] = runner.mode
             if j + 1 < N:
-                v = advance(Phi, X, KX, g_w, l_w, c_v, z_v, j, wj, wj - w_prev if j else 0.0)
+                v = advance(Phi, X, KX, g_w, l_w, c_v, z_v, j, wj, wj - w_prev - jumped if j else 0.0)
             w_prev = wj
         return X, w, mode, runner.state()
 

@@ -91,13 +91,17 @@ class ResetRunner:
     Between samples the flow ``dx/dt = -omega_r*x + v`` is integrated exactly for the linear input;
     where ``v`` crosses zero inside a step (or reaches it at the step's end) the crossing is located on
     that line, the state flows to it, is reset to ``gamma_r*x`` and flows on. ``jumps`` lists the output's
-    jumps of the last step as ``(theta, size)`` (``theta`` the fraction of the step).
+    jumps of the last step as ``(theta, size)`` (``theta`` the fraction of the step). In a loop the input at
+    the step's end depends on that jump: :meth:`amend` takes the step again from the reset with the input
+    the loop finds once it has split its own step there (:meth:`higsym.loop.Loop.simulate`).
 
     Examples
     --------
     >>> r = ResetRunner(0.0, 0.0, 1.0, 0.5)           # the Clegg integrator, step 0.5
     >>> [r.step(v) for v in (1.0, 1.0, -1.0)], r.jumps
     ([0.0, 0.5, -0.125], [(0.5, -0.625)])
+    >>> r.amend(-3.0)                                 # the reset kept at theta = 0.5, the input -3 at the end
+    -0.375
     """
 
     passed = 0.0
@@ -106,7 +110,7 @@ class ResetRunner:
     def __init__(self, omega_r: float, gamma_r: float, k: float, h: float, x: float = 0.0):
         self.omega_r, self.gamma_r, self.k, self.h = float(omega_r), float(gamma_r), float(k), float(h)
         self.x, self.v, self.jumps = float(x), None, []
-        self.resets = 0
+        self.resets, self._after = 0, 0.0
         self._full = _exp_step(self.omega_r * self.h)
 
     def _flow(self, x: float, a: float, b: float, dt: float, coeffs=None) -> float:
@@ -124,11 +128,22 @@ class ResetRunner:
                 before = self._flow(self.x, a, 0.0, theta * self.h)
                 after = self.gamma_r * before
                 self.jumps = [(theta, self.k * (after - before))]
-                self.resets += 1
+                self.resets, self._after = self.resets + 1, after
                 self.x = self._flow(after, 0.0, b, (1 - theta) * self.h)
             else:
                 self.x = self._flow(self.x, a, b, self.h, self._full)
         self.v = b
+        return self.k * self.x
+
+    def amend(self, v: float) -> float:
+        """The last step, if it reset, again with the input ``v`` at its end: the reset kept at the crossing
+        :meth:`step` located, the state after it flowing on to ``v`` (a step without a reset is left as it
+        was); returns the output ``k*x``. The compiled loop's :func:`~higsym.timedomain.blocks.reset_amend`.
+        """
+        if self.jumps:
+            theta = self.jumps[0][0]
+            self.x = self._flow(self._after, 0.0, float(v), (1 - theta) * self.h)
+            self.v = float(v)
         return self.k * self.x
 
     def state(self) -> dict:
@@ -140,20 +155,23 @@ class ResetRunner:
         s = np.zeros(B.NR)
         s[B.R_WR], s[B.R_GAMMA], s[B.R_K], s[B.R_H] = self.omega_r, self.gamma_r, self.k, self.h
         s[B.R_EZ], s[B.R_P], s[B.R_G] = self._full
-        s[B.R_X], s[B.R_RESETS] = self.x, self.resets
+        s[B.R_X], s[B.R_RESETS], s[B.R_AFTER] = self.x, self.resets, self._after
+        if self.jumps:
+            s[B.R_THETA], s[B.R_SIZE], s[B.R_JUMPED] = self.jumps[0][0], self.jumps[0][1], 1.0
         if self.v is not None:
             s[B.R_V], s[B.R_HAS_V] = self.v, 1.0
         return block.set_reset(self, s)
 
     def load_slots(self, s: np.ndarray) -> None:
         """The state back from a fused sample loop's slots (:meth:`kernel_core`)."""
-        self.x, self.resets = float(s[B.R_X]), int(s[B.R_RESETS])
+        self.x, self.resets, self._after = float(s[B.R_X]), int(s[B.R_RESETS]), float(s[B.R_AFTER])
         self.v = float(s[B.R_V]) if s[B.R_HAS_V] else None
         self.jumps = [(float(s[B.R_THETA]), float(s[B.R_SIZE]))] if s[B.R_JUMPED] else []
 
     def run_loop(self, feed) -> int | None:
         """The whole sample loop of ``feed`` (:class:`~higsym.timedomain.blocks.LoopFeed`) in one compiled call,
-        the same samples and resets as :meth:`step` in a loop; ``None`` (nothing done) without numba.
+        the same samples and resets as :meth:`step` in a loop (and, in a loop, :meth:`amend` after each reset,
+        the loop's step split there); ``None`` (nothing done) without numba.
 
         Examples
         --------
@@ -165,7 +183,13 @@ class ResetRunner:
         """
         if not _kernels.ENABLED:
             return None
-        return B.drive(lambda: B.Block.of_core(self), feed)
+
+        def make():
+            block = B.Block.of_core(self)
+            block.split_at_jumps()  # the block's output is this runner's: its jumps are the loop's to split at
+            return block
+
+        return B.drive(make, feed)
 
 
 class ResetPeriodicMap(SimulatedPeriodicMap):

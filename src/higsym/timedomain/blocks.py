@@ -43,27 +43,35 @@ CORE_HIGS, CORE_RESET = 1, 2
 FILTER_NONE, FILTER_IDENTITY, FILTER_ORDER1, FILTER_COMPRESSED, FILTER_FULL = 0, 1, 2, 3, 4
 #: the composite's float slots: weight, parallel gain, step, the impulses into the filters and their corners,
 #: the runner's sample counter (read and written back), a lead's high-frequency gain ``a`` behind it all
-#: (``w -> a*w + (1 - a)*LP(w)``, :meth:`Block.set_lead`)
-C_WEIGHT, C_GAIN, C_H, C_AFTER_IMPULSE, C_AFTER_WR, C_PAR_IMPULSE, C_PAR_WR, C_J, C_LEAD_A = range(9)
-NC = 9
+#: (``w -> a*w + (1 - a)*LP(w)``, :meth:`Block.set_lead`), and whether the loop's step is split at a reset
+#: core's jumps (a bare reset runner, :meth:`Block.split_at_jumps`)
+C_WEIGHT, C_GAIN, C_H, C_AFTER_IMPULSE, C_AFTER_WR, C_PAR_IMPULSE, C_PAR_WR, C_J, C_LEAD_A, C_SPLIT = range(10)
+NC = 10
 #: an order-1 filter's slots: output, last input, started, and its update's coefficients
 F_Y, F_X, F_STARTED, F_E, F_A, F_B = range(6)
 NF = 6
 #: the reset runner's slots: omega_r, gamma_r, k, h, the full step's (exp(-z), p, g), the state x, the last
-#: input v (with a flag: none yet), the reset count and the last step's jump (theta, size, flag)
-(R_WR, R_GAMMA, R_K, R_H, R_EZ, R_P, R_G, R_X, R_V, R_HAS_V, R_RESETS, R_THETA, R_SIZE, R_JUMPED) = range(14)
-NR = 14
+#: input v (with a flag: none yet), the reset count, the last step's jump (theta, size, flag) and the state
+#: just after it (:func:`reset_amend` flows on from there)
+(R_WR, R_GAMMA, R_K, R_H, R_EZ, R_P, R_G, R_X, R_V, R_HAS_V, R_RESETS, R_THETA, R_SIZE, R_JUMPED,
+ R_AFTER) = range(15)
+NR = 15
 #: statuses of :func:`run_block` besides the stepper's (``_kernels.OK`` ... ``_kernels.NEED_ROOM``)
 FILTER_FULL_STATUS = 6
 
 
 @dataclass
 class LoopFeed:
-    """What a loop hands to a runner's ``run_loop``: ``X[j+1] = Phi X[j] + KX[j] + g_w*w[j] + l_w*(w[j] - w[j-1])``
-    (the last term 0 at ``j = 0``), and the element's next input ``v[j+1] = c_v . X[j+1] + z_v[j+1]``
-    (:func:`feedback`); ``v0`` is the first input. The runner fills ``w`` and ``mode`` (``int8``) for
-    every sample and ``X[1:]``; a reset runner also its jumps into ``jump_theta``, ``jump_size`` where these
-    have a slot per sample (:meth:`open_loop` with ``jumps=True``; ``theta = -1``: no jump).
+    """What a loop hands to a runner's ``run_loop``: ``X[j+1] = Phi X[j] + KX[j] + g_w*w[j] + l_w*(w[j] - w[j-1] - J_j)``
+    (the last term 0 at ``j = 0``; ``J_j`` the output's jumps inside the step that ends at sample ``j``), and
+    the element's next input ``v[j+1] = c_v . X[j+1] + z_v[j+1]`` (:func:`feedback`); ``v0`` is the first
+    input. The runner fills ``w`` and ``mode`` (``int8``) for every sample and ``X[1:]``; a reset runner also
+    its jumps into ``jump_theta``, ``jump_size`` where these have a slot per sample (:meth:`open_loop` with
+    ``jumps=True``; ``theta = -1``: no jump). ``A`` and ``b_w`` are the linear parts' own matrix and the
+    column through which the element's output enters them (``dX/dt = A X + b_w*w + ...``): where the output
+    jumps by ``J`` at the fraction ``theta`` of a step, the step is split there (:func:`split_at_jump`:
+    ``X[j+1]`` gains ``J*int_0^((1 - theta)*h) exp(A s) ds b_w`` and the element's input is taken anew);
+    empty (an open-loop feed) they split nothing.
 
     Examples
     --------
@@ -84,11 +92,30 @@ class LoopFeed:
     v0: float
     jump_theta: np.ndarray = field(default_factory=lambda: np.zeros(1))
     jump_size: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    A: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    b_w: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def size(self) -> int:
         """The number of samples."""
         return int(self.w.size)
+
+    def split(self, j: int, tau: float, size: float, compiled: bool = True) -> float:
+        """Split the step that ends at sample ``j`` at a jump of the element's output by ``size``, ``tau`` before
+        the sample (:func:`split_at_jump`, compiled or in Python); returns the element's input at ``j`` anew.
+        A feed without ``b_w`` (no loop) returns it unchanged.
+
+        Examples
+        --------
+        >>> feed = LoopFeed.open_loop(np.array([1.0, 2.0]))
+        >>> feed.split(1, 0.5, 3.0)
+        2.0
+        """
+        if not self.b_w.size:
+            return float(self.z_v[j]) + float(self.c_v @ self.X[j]) if self.c_v.size else float(self.z_v[j])
+        run = split_at_jump if compiled else K.python(split_at_jump)
+        return float(run(self.A, self.b_w, float(tau), float(size), self.X, int(j), self.c_v, self.z_v,
+                         np.empty(self.b_w.size)))
 
     @classmethod
     def open_loop(cls, v: np.ndarray, jumps: bool = False) -> LoopFeed:
@@ -120,6 +147,99 @@ def feedback(Phi, X, KX, g_w, l_w, c_v, z_v, j, w, dw):
             acc += Phi[a, b] * X[j, b]
         X[j + 1, a] = acc
         v += c_v[a] * acc
+    return v
+
+
+@_jit
+def hold_response(A, b, tau, out):
+    """``out = int_0^tau exp(A*s) ds b``: the linear parts' state at the end of ``tau`` after a unit step of the
+    input whose column is ``b`` (the exact discretization of the piece of a step after a jump).
+
+    The augmented exponential ``exp([[A, b], [0, 0]]*tau) = [[E, out], [0, 1]]`` by scaling and squaring:
+    ``tau`` halved until ``|A|*tau/2**s <= 1/2`` (infinity norm), 18 Taylor terms there (the next one below
+    ``1e-21`` of the first), then ``s`` squarings ``out <- E out + out``, ``E <- E E``. Scalar loops, so that
+    the compiled and the Python runs do the same operations in the same order.
+
+    Examples
+    --------
+    >>> out = np.zeros(1)
+    >>> hold_response(np.array([[-2.0]]), np.array([1.0]), 0.5, out)
+    >>> bool(abs(out[0] - (1 - math.exp(-1.0)) / 2) < 1e-16)
+    True
+    """
+    n = b.size
+    norm = 0.0
+    for a in range(n):
+        row = 0.0
+        for c in range(n):
+            row += abs(A[a, c])
+        norm = max(norm, row)
+    norm *= tau
+    s = 0
+    while norm > 0.5:
+        norm *= 0.5
+        s += 1
+    dt = tau / 2.0 ** s
+    E, P, Q = np.eye(n), np.eye(n), np.empty((n, n))
+    term, nxt = np.empty(n), np.empty(n)
+    for a in range(n):
+        term[a] = dt * b[a]
+        out[a] = term[a]
+    for k in range(1, 19):
+        for a in range(n):  # P <- P (A dt)/k: the k-th term of exp(A dt)
+            for c in range(n):
+                acc = 0.0
+                for m in range(n):
+                    acc += P[a, m] * A[m, c]
+                Q[a, c] = acc * dt / k
+        for a in range(n):  # term <- (A dt) term/(k + 1): the k-th term of the integral
+            acc = 0.0
+            for m in range(n):
+                acc += A[a, m] * term[m]
+            nxt[a] = acc * dt / (k + 1)
+        for a in range(n):
+            term[a] = nxt[a]
+            out[a] += term[a]
+            for c in range(n):
+                P[a, c] = Q[a, c]
+                E[a, c] += Q[a, c]
+    for _ in range(s):
+        for a in range(n):
+            acc = out[a]
+            for m in range(n):
+                acc += E[a, m] * out[m]
+            nxt[a] = acc
+        for a in range(n):
+            out[a] = nxt[a]
+            for c in range(n):
+                acc = 0.0
+                for m in range(n):
+                    acc += E[a, m] * E[m, c]
+                Q[a, c] = acc
+        for a in range(n):
+            for c in range(n):
+                E[a, c] = Q[a, c]
+
+
+@_jit
+def split_at_jump(A, b_w, tau, size, X, j, c_v, z_v, scratch):
+    """The loop's step that ends at sample ``j`` split at a jump of the element's output by ``size``, ``tau``
+    before the sample: ``X[j] += size*int_0^tau exp(A s) ds b_w`` (:func:`hold_response`; the step was
+    taken with the output before the jump continued); returns the element's input there anew,
+    ``c_v . X[j] + z_v[j]``.
+
+    Examples
+    --------
+    >>> X = np.zeros((2, 1))
+    >>> v = split_at_jump(np.zeros((1, 1)), np.ones(1), 0.25, 2.0, X, 1, np.ones(1), np.zeros(2), np.zeros(1))
+    >>> float(v), X[1].tolist()
+    (0.5, [0.5])
+    """
+    hold_response(A, b_w, tau, scratch)
+    v = z_v[j]
+    for a in range(b_w.size):
+        X[j, a] += size * scratch[a]
+        v += c_v[a] * X[j, a]
     return v
 
 
@@ -174,12 +294,35 @@ def reset_step(v, rs):
             before = _reset_flow(wr, rs[R_X], a, 0.0, theta * h, ez, p, g)
             after = rs[R_GAMMA] * before
             rs[R_THETA], rs[R_SIZE], rs[R_JUMPED] = theta, rs[R_K] * (after - before), 1.0
+            rs[R_AFTER] = after
             rs[R_RESETS] += 1.0
             ez, p, g = exp_step(wr * ((1 - theta) * h))
             rs[R_X] = _reset_flow(wr, after, 0.0, b, (1 - theta) * h, ez, p, g)
         else:
             rs[R_X] = _reset_flow(wr, rs[R_X], a, b, h, rs[R_EZ], rs[R_P], rs[R_G])
     rs[R_V], rs[R_HAS_V] = b, 1.0
+    return rs[R_K] * rs[R_X]
+
+
+@_jit
+def reset_amend(v, rs):
+    """The last sample of :func:`reset_step`, if it reset, again with its input ``v``: the reset kept where it
+    was located, the state after it flowing on to ``v`` (a sample without a reset is left as it was);
+    returns ``k*x``. :meth:`higsym.reset.ResetRunner.amend`.
+
+    Examples
+    --------
+    >>> rs = np.zeros(NR)
+    >>> rs[R_K], rs[R_H], rs[R_EZ], rs[R_P], rs[R_G] = 1.0, 0.5, 1.0, 1.0, 0.5   # the Clegg integrator
+    >>> [float(reset_step(x, rs)) for x in (1.0, 1.0, -1.0)], float(reset_amend(-3.0, rs))
+    ([0.0, 0.5, -0.125], -0.375)
+    """
+    wr, h = rs[R_WR], rs[R_H]
+    if rs[R_JUMPED] != 0.0:
+        theta = rs[R_THETA]
+        ez, p, g = exp_step(wr * ((1 - theta) * h))
+        rs[R_X] = _reset_flow(wr, rs[R_AFTER], 0.0, v, (1 - theta) * h, ez, p, g)
+        rs[R_V] = v
     return rs[R_K] * rs[R_X]
 
 
@@ -205,14 +348,17 @@ def _filter_full(kind, f):
 
 @_jit
 def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, lkind, lf, Phi, X, KX, g_w, l_w, c_v, z_v,
-              w, mode, jt, js, j0, v, w_prev, rel_e, rel_u, rel_r):
+              A, b_w, w, mode, jt, js, j0, v, w_prev, rel_e, rel_u, rel_r):
     """Samples ``j0 ..`` of the loop (:class:`LoopFeed`) with the runner ``w = after(weight*core(v)) +
     gain*parallel(v)`` (module docstring; a bare core has weight 1, no filters, gain 0), and where
     ``lkind`` is a filter, the lead ``a*w + (1 - a)*lead(w)`` behind it (``a = cp[C_LEAD_A]``).
 
     ``v`` is the element's input at ``j0``, ``w_prev`` its output at ``j0 - 1``. ``jt``, ``js``: where
     they have a slot per sample, a reset core's jump in the interval that ends at each sample
-    (its fraction ``theta`` of the step and its size; ``theta = -1``: none). Returns
+    (its fraction ``theta`` of the step and its size; ``theta = -1``: none). Where ``cp[C_SPLIT]`` is set (a bare
+    reset core) and ``b_w`` is not empty, the loop's step is split at each jump (:func:`split_at_jump`), the
+    core's sample taken again with the input found there (:func:`reset_amend`) and the jump left out of the
+    next step's slope (:class:`LoopFeed`). Returns
     ``(j, status, v, w_prev)``: ``j`` the samples done; with ``status`` 0 all (or the last one's
     output not finite: ``j`` counts it), else the status of sample ``j``, not taken when the core's
     status is ``NEED_ROOM`` or ``MEMORY_FULL``; ``v`` and ``w_prev`` to resume from.
@@ -224,16 +370,19 @@ def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, lkind, l
     >>> cp = np.zeros(NC); cp[C_WEIGHT] = 1.0
     >>> no = np.zeros(1)
     >>> j, status, _, _ = run_block(CORE_RESET, rs, np.zeros(K.NIS, np.int64), no, no, np.zeros(1, np.int64), cp,
-    ...     0, no, 0, no, 0, no, feed.Phi, feed.X, feed.KX, feed.g_w, feed.l_w, feed.c_v, feed.z_v, feed.w,
-    ...     feed.mode, no, no, 0, 1.0, 0.0, 0.0, 0.0, 0.0)
+    ...     0, no, 0, no, 0, no, feed.Phi, feed.X, feed.KX, feed.g_w, feed.l_w, feed.c_v, feed.z_v, feed.A,
+    ...     feed.b_w, feed.w, feed.mode, no, no, 0, 1.0, 0.0, 0.0, 0.0, 0.0)
     >>> int(j), int(status), feed.w.tolist()
     (3, 0, [0.0, 0.5, -0.125])
     """
     N = w.size
     weight, gain, h = cp[C_WEIGHT], cp[C_GAIN], cp[C_H]
     record = jt.size == N
+    split = core == CORE_RESET and cp[C_SPLIT] != 0.0 and b_w.size > 0
     terms, iv = np.empty((3, 3)), np.empty(K.NIV)  # the stepper's scratch, once for the block
+    scratch = np.empty(b_w.size)
     for j in range(j0, N):
+        jumped = 0.0
         # the core
         if core == CORE_HIGS:
             u = K.stepper_step_into(v, fs, ist, mem, ev_t, ev_m, rel_e, rel_u, rel_r, terms, iv)
@@ -247,6 +396,10 @@ def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, lkind, l
             m = 1
             if record:
                 jt[j], js[j] = (fs[R_THETA], fs[R_SIZE]) if fs[R_JUMPED] != 0.0 else (-1.0, 0.0)
+            if split and j and fs[R_JUMPED] != 0.0:  # the reset inside the step that ends here: split it there
+                jumped = fs[R_SIZE]
+                v = split_at_jump(A, b_w, (1 - fs[R_THETA]) * fs[R_H], jumped, X, j, c_v, z_v, scratch)
+                u = reset_amend(v, fs)
         wj = weight * u
         if akind != FILTER_NONE or pkind != FILTER_NONE:
             if _filter_full(akind, af) or _filter_full(pkind, pf):
@@ -278,7 +431,7 @@ def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, lkind, l
         if not math.isfinite(wj):
             return j + 1, K.OK, v, w_prev
         if j + 1 < N:
-            v = feedback(Phi, X, KX, g_w, l_w, c_v, z_v, j, wj, wj - w_prev if j else 0.0)
+            v = feedback(Phi, X, KX, g_w, l_w, c_v, z_v, j, wj, wj - w_prev - jumped if j else 0.0)
         w_prev = wj
     return N, K.OK, v, w_prev
 
@@ -369,6 +522,11 @@ class Block:
             self.filters.append((stream, f))
         return True
 
+    def split_at_jumps(self) -> None:
+        """Split the loop's step at the core's jumps (a bare reset core, whose jumps are the runner's output's;
+        :func:`run_block`)."""
+        self.cp[C_SPLIT] = 1.0
+
     def count_samples(self, runner) -> None:
         """The composite's sample counter ``runner.j`` (the time of the filters' impulse responses)."""
         self.counter = runner
@@ -419,8 +577,9 @@ def drive(make_block, feed: LoopFeed, first=None, element: str = "the element") 
         while True:
             j, status, v, w_prev = run_block(b.core, b.fs, b.ist, b.mem, b.ev_t, b.ev_m, b.cp, b.akind, b.af,
                                              b.pkind, b.pf, b.lkind, b.lf, feed.Phi, feed.X, feed.KX, feed.g_w,
-                                             feed.l_w, feed.c_v, feed.z_v, feed.w, feed.mode, feed.jump_theta,
-                                             feed.jump_size, j, v, w_prev, REL_TOL_E, REL_TOL_U, REL_TOL_R)
+                                             feed.l_w, feed.c_v, feed.z_v, feed.A, feed.b_w, feed.w, feed.mode,
+                                             feed.jump_theta, feed.jump_size, j, v, w_prev, REL_TOL_E, REL_TOL_U,
+                                             REL_TOL_R)
             j = int(j)
             if status == K.OK:
                 return j
@@ -484,5 +643,5 @@ def periodic_steady_state(element, runner, v: np.ndarray, max_periods: int, h: f
 
 
 __all__ = ["Block", "CORE_HIGS", "CORE_RESET", "FILTER_COMPRESSED", "FILTER_FULL", "FILTER_IDENTITY",
-           "FILTER_NONE", "FILTER_ORDER1", "LoopFeed", "drive", "exp_step", "feedback", "periodic_steady_state",
-           "reset_step", "run_block"]
+           "FILTER_NONE", "FILTER_ORDER1", "LoopFeed", "drive", "exp_step", "feedback", "hold_response",
+           "periodic_steady_state", "reset_amend", "reset_step", "run_block", "split_at_jump"]
