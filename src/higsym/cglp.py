@@ -89,7 +89,9 @@ class _ResetLeadRunner:
     """A reset core and the lead, exact for an input linear between samples: the state ``(x, z)``
     with ``dx/dt = -omega_r*x + v``, ``dz/dt = omega_f*(k*x - z)`` flows by the matrix exponential of the
     system augmented with the input's value and slope; at a zero crossing ``x -> gamma_r*x``.
-    The output is ``a*k*x + (1 - a)*z``, ``a = omega_f/omega_a`` (the lead's high-frequency gain)."""
+    The output is ``a*k*x + (1 - a)*z``, ``a = omega_f/omega_a`` (the lead's high-frequency gain). ``amend``
+    takes a step that reset again from the reset with another input at its end (the loop's, once it has
+    split its own step at the output's jump: :meth:`higsym.loop.Loop.simulate`)."""
 
     passed = 0.0
     mode = 1
@@ -119,10 +121,18 @@ class _ResetLeadRunner:
                 x, z = self._flow(self.x, self.z, a, 0.0, theta * self.h)
                 after = self.gamma_r * x
                 self.jumps = [(theta, self.a * self.k * (after - x))]
+                self._reset = (after, z)
                 self.x, self.z = self._flow(after, z, 0.0, b, (1 - theta) * self.h)
             else:
                 self.x, self.z = self._flow(self.x, self.z, a, b, self.h, self.full)
         self.v = b
+        return self._out()
+
+    def amend(self, v: float) -> float:
+        if self.jumps:  # the state just after the reset flows on to the new input
+            after, z = self._reset
+            self.x, self.z = self._flow(after, z, 0.0, float(v), (1 - self.jumps[0][0]) * self.h)
+            self.v = float(v)
         return self._out()
 
     def state(self) -> dict:
