@@ -1140,7 +1140,11 @@ class PeriodicOrbit:
         differentiated by central differences of size ``delta`` (relative to each state's swing on
         the orbit; the element's states relative to its output's) in every state (linear parts, the
         core's output, the filter's). The orbit is locally
-        asymptotically stable when all have magnitude below 1. For elements with fractional memory
+        asymptotically stable when all have magnitude below 1. A reset element's resets are located inside
+        the steps and the loop's step is split at each (:meth:`~higsym.loop.Loop.simulate`), so a
+        perturbation moves the reset times and the map's Jacobian has the saltation terms: the monodromy of
+        the event-located loop (docs/reset.md: at 2000 steps per period the leading multipliers within
+        ``1e-3`` of it, their magnitude ``3e-5``, first order in the step). For elements with fractional memory
         the memory is compressed into exponentials and the multipliers are those of that
         finite-dimensional system (:meth:`stability`, which also sets the memory's own modes apart).
         """
