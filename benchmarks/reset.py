@@ -16,6 +16,11 @@
    steady state with the compiled periods (:class:`higsym.periodic.SimulatedPeriodicMap` through the reset
    runner's ``run_loop``) against the same map's Python loop (``run_loop`` hidden).
 
+4. A reset loop in time (``1/((s + 1)(s + 2))``, ``pre = 10``, the Clegg integrator): its step response's
+   difference between successive halvings of the step and the observed order (the loop's step split at each
+   reset: 2), and ``Loop.simulate`` of 1000 periods at 1000 steps (2000 resets) with the fused compiled loop
+   against the runner stepped from Python (``run_loop`` hidden), CPU seconds.
+
 ``--quick``: the accuracy table at half the steps, the pid_comparison without orbits; ``--tasks``: part 3 only.
 """
 
@@ -116,6 +121,45 @@ def tasks(unit: float) -> list[str]:
     return lines
 
 
+def reset_loop(unit: float) -> list[str]:
+    import warnings
+
+    import control as ct
+
+    from higsym.loop import Loop
+    from higsym.reset import CleggIntegrator, ResetRunner
+
+    s = ct.tf("s")
+    loop = Loop(1 / ((s + 1) * (s + 2)), CleggIntegrator(1.0), pre=10.0)
+    ys = []
+    for n in (200, 400, 800, 1600, 3200):
+        t = np.arange(n + 1) * (10.0 / n)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ys.append(loop.simulate(t, r=1.0).y[:: n // 200])
+    d = [float(np.max(np.abs(a - b))) for a, b in zip(ys, ys[1:])]
+    lines = [f"{'step response: differences as the step halves from 0.05':>52} " + " ".join(f"{x:.2e}" for x in d),
+             f"{'observed orders':>52} " + " ".join(f"{math.log2(a / b):.2f}" for a, b in zip(d, d[1:]))]
+    t = np.arange(10**6 + 1) * (2 * math.pi / 1000)
+    r = np.sin(t)
+    run_loop = ResetRunner.run_loop
+    for name, hidden in (("1e6 samples, 2000 resets: fused compiled loop", False),
+                         ("1e6 samples, 2000 resets: runner stepped from Python", True)):
+        if hidden:
+            ResetRunner.run_loop = None
+        try:
+            with warnings.catch_warnings():  # the kernels loaded: 100 samples are too short to judge
+                warnings.simplefilter("ignore")
+                loop.simulate(t[:100], r=r[:100])
+            t0 = time.process_time()
+            loop.simulate(t, r=r, period=2 * math.pi)
+            dt = time.process_time() - t0
+        finally:
+            ResetRunner.run_loop = run_loop
+        lines.append(f"{name:>52} {dt:9.3f} {dt / unit:14.0f}")
+    return lines
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
@@ -133,6 +177,8 @@ def main(argv=None) -> int:
     print("\n".join(speed(ns.quick, unit)))
     print("\n3. the tasks of higsym reproduce, cold cache")
     print("\n".join(tasks(unit)))
+    print("\n4. a reset loop in time (CPU [s], x calibration)")
+    print("\n".join(reset_loop(unit)))
     return 0
 
 
