@@ -62,8 +62,9 @@ FILTER_FULL_STATUS = 6
 
 @dataclass
 class LoopFeed:
-    """What a loop hands to a runner's ``run_loop``: ``X[j+1] = Phi X[j] + KX[j] + g_w*w[j] + l_w*(w[j] - w[j-1] - J_j)``
-    (the last term 0 at ``j = 0``; ``J_j`` the output's jumps inside the step that ends at sample ``j``), and
+    """What a loop hands to a runner's ``run_loop``:
+    ``X[j+1] = Phi X[j] + KX[j] + g_w*w[j] + l_w*(w[j] - w[j-1] - J_j)`` (the last term 0 at ``j = 0``;
+    ``J_j`` the output's jumps inside the step that ends at sample ``j``), and
     the element's next input ``v[j+1] = c_v . X[j+1] + z_v[j+1]`` (:func:`feedback`); ``v0`` is the first
     input. The runner fills ``w`` and ``mode`` (``int8``) for every sample and ``X[1:]``; a reset runner also
     its jumps into ``jump_theta``, ``jump_size`` where these have a slot per sample (:meth:`open_loop` with
@@ -164,7 +165,7 @@ def hold_response(A, b, tau, out):
     --------
     >>> out = np.zeros(1)
     >>> hold_response(np.array([[-2.0]]), np.array([1.0]), 0.5, out)
-    >>> bool(abs(out[0] - (1 - math.exp(-1.0)) / 2) < 1e-16)
+    >>> bool(abs(out[0] + math.expm1(-1.0) / 2) < 1e-15 * out[0])          # (1 - exp(-2*0.5))/2
     True
     """
     n = b.size
