@@ -1144,7 +1144,7 @@ class PeriodicOrbit:
         the steps and the loop's step is split at each (:meth:`~higsym.loop.Loop.simulate`), so a
         perturbation moves the reset times and the map's Jacobian has the saltation terms: the monodromy of
         the event-located loop (docs/reset.md: at 2000 steps per period the leading multipliers within
-        ``1e-3`` of it, their magnitude ``3e-5``, first order in the step). For elements with fractional memory
+        ``1e-3`` of it, their magnitude ``1e-5``, first order in the step). For elements with fractional memory
         the memory is compressed into exponentials and the multipliers are those of that
         finite-dimensional system (:meth:`stability`, which also sets the memory's own modes apart).
         """
