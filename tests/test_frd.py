@@ -80,7 +80,8 @@ def test_evaluate_takes_frd_parts_and_models_alike():
         x = 1j * np.array([3.0, 777.7, 12345.6])
         got, err = evaluate_with_error(measured(name, w), x)
         assert np.allclose(got, exact(name, x.imag), rtol=1e-6)
-        assert np.all(err < 1e-5 * np.abs(got))
+        # the bound holds and, on 333 points per decade, says the value is good to 1e-4
+        assert np.all(np.abs(got - exact(name, x.imag)) <= err) and np.all(err < 1e-4 * np.abs(got))
     assert np.array_equal(evaluate_with_error(MODELS["mass"], 1j * np.ones(2))[1], np.zeros(2))
 
 

@@ -101,8 +101,9 @@ def check_frd(part: Any, name: str):
 
 @dataclass(frozen=True)
 class Interpolated:
-    """An FRD's values at requested frequencies: ``value``, the error estimate ``error`` (absolute), and
-    ``on_grid`` (the frequencies that are data points, where ``error`` is 0).
+    """An FRD's values at requested frequencies: ``value``, the error bound ``error`` (absolute; ``inf``
+    where the data do not resolve the response, module docstring), and ``on_grid`` (the frequencies that
+    are data points, where ``error`` is 0).
 
     Examples
     --------
@@ -119,13 +120,71 @@ class Interpolated:
         """``error/|value|``."""
         return self.error / np.abs(self.value)
 
+    @property
+    def resolved(self) -> np.ndarray:
+        """Where the error bound holds (finite): the data resolve the response there (module docstring)."""
+        return np.isfinite(self.error)
+
 
 #: frequencies within this relative distance of a data frequency are that data point
 ON_GRID = 1e-12
+#: the bound's assumption: between adjacent data points ``|d^2 ln G/d(ln omega)^2|`` is at most this factor times
+#: the largest second divided difference of the data over the (up to four) stencils around the interval
+CURVATURE_SAFETY = 4.0
+#: the data resolve the response at a point when its bend, ``|second divided difference|*h**2`` (``h`` the mean
+#: spacing in ``ln(omega)``: how much ``ln G``'s slope turns from one interval to the next), is at most this
+MAX_BEND = 1.0
+#: the relative rounding of the interpolation's own arithmetic (logarithms, exponentials), added to the bound
+ROUNDING = 1e-12
+
+
+def _log_data(w: np.ndarray, G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(ln omega, ln G)`` with the phase unwrapped (the interpolated quantities)."""
+    return np.log(w), np.log(np.abs(G)) + 1j * np.unwrap(np.angle(G))
+
+
+def curvature_bounds(w: np.ndarray, G: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per interval between adjacent data points: the curvature bound ``K``, whether the data resolve it, the bend.
+
+    ``K[i]`` bounds ``|d^2 ln G/d(ln omega)^2|`` on ``[omega[i], omega[i+1]]`` under the module's
+    assumption (:data:`CURVATURE_SAFETY` times the largest second divided difference of
+    ``ln G`` on the stencils ``i-1 .. i+2``); ``resolved[i]`` is False where a stencil touching the
+    interval bends by more than :data:`MAX_BEND` (a resonance or a phase jump between the samples) or
+    where there are fewer than three points; ``bend[j]`` is the bend at each data point (0 at the ends).
+
+    Examples
+    --------
+    >>> w = np.logspace(0, 2, 11)
+    >>> K, ok, bend = curvature_bounds(w, 1 / (1j * w + 1))
+    >>> bool(ok.all()), bool(K.max() <= 4 * 0.5)   # |(ln G)''| of 1/(1 + j w) is at most 1/2 in ln(omega)
+    (True, True)
+    >>> G = 1 / ((1j * w) ** 2 + 0.02j * w * 7.0 + 49.0)   # damping 0.01 at 7 rad/s, between the points
+    >>> bool(curvature_bounds(w, G)[1].all())
+    False
+    """
+    lw, f = _log_data(np.asarray(w, dtype=float), np.asarray(G, dtype=complex))
+    n = lw.size
+    h = np.diff(lw)
+    bend = np.zeros(n)
+    if n < 3:
+        return np.full(n - 1, math.inf), np.zeros(n - 1, bool), bend
+    slope = np.diff(f) / h
+    second = 2 * np.diff(slope) / (h[:-1] + h[1:])  # at the interior points 1 .. n-2
+    mean_h = (h[:-1] + h[1:]) / 2
+    bend[1:-1] = np.abs(second) * mean_h**2
+    size = np.zeros(n)
+    size[1:-1] = np.abs(second)
+    K = np.zeros(n - 1)
+    resolved = np.ones(n - 1, bool)
+    for i in range(n - 1):
+        stencils = np.arange(max(i - 1, 1), min(i + 2, n - 2) + 1)
+        K[i] = CURVATURE_SAFETY * float(np.max(size[stencils]))
+        resolved[i] = bool(np.all(bend[stencils] <= MAX_BEND))
+    return K, resolved, bend
 
 
 def interpolate(part, omega: Any, name: str = "part") -> Interpolated:
-    """The FRD ``part`` at the frequencies ``omega`` (rad/s, any shape), with an error estimate (module docstring).
+    """The FRD ``part`` at the frequencies ``omega`` (rad/s, any shape), with an error bound (module docstring).
 
     Raises
     ------
@@ -139,7 +198,7 @@ def interpolate(part, omega: Any, name: str = "part") -> Interpolated:
     >>> data = ct.frd(np.exp(-1j * w * 0.01) / (1j * w + 1), w)
     >>> r = interpolate(data, np.array([3.3]))
     >>> exact = np.exp(-0.033j) / (3.3j + 1)
-    >>> bool(abs(r.value[0] - exact) < 1e-6 * abs(exact)), bool(r.error[0] < 1e-4 * abs(exact))
+    >>> bool(abs(r.value[0] - exact) <= r.error[0]), bool(r.error[0] < 1e-4 * abs(exact))
     (True, True)
     >>> interpolate(data, np.array([200.0]), "plant")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
@@ -154,19 +213,29 @@ def interpolate(part, omega: Any, name: str = "part") -> Interpolated:
     out = np.flatnonzero(~np.isfinite(x) | (x < lo) | (x > hi))
     if out.size:
         raise ValueError(f"{name} (an FRD) is known on [{w[0]:.6g}, {w[-1]:.6g}] rad/s; it is needed at "
-                         f"{x[out[0]]:.6g} rad/s (no extrapolation: extend the data, or ask for lower frequencies)")
+                         f"{x[out[0]]:.6g} rad/s (no extrapolation: extend the data, or ask for lower frequencies; "
+                         f"a harmonic balance needs the parts at k*omega up to samples/2*omega, so a smaller "
+                         f"samples=, a multiple of 4 up to 2*{w[-1]:.6g}/omega, answers)")
     from scipy.interpolate import CubicSpline
 
-    lw = np.log(w)
-    logmag, phase = np.log(np.abs(G)), np.unwrap(np.angle(G))
+    lw, f = _log_data(w, G)
     lx = np.log(np.clip(x, w[0], w[-1]))
     if w.size >= 4:
-        cubic = CubicSpline(lw, logmag)(lx) + 1j * CubicSpline(lw, phase)(lx)
+        cubic = CubicSpline(lw, f.real)(lx) + 1j * CubicSpline(lw, f.imag)(lx)
     else:
-        cubic = np.interp(lx, lw, logmag) + 1j * np.interp(lx, lw, phase)
-    linear = np.interp(lx, lw, logmag) + 1j * np.interp(lx, lw, phase)
+        cubic = np.interp(lx, lw, f.real) + 1j * np.interp(lx, lw, f.imag)
+    linear = np.interp(lx, lw, f.real) + 1j * np.interp(lx, lw, f.imag)
     value = np.exp(cubic)
-    error = np.abs(value - np.exp(linear))
+    # the bound: |ln G - linear| <= K*t*(h - t)/2 on an interval where |(ln G)''| <= K (t, h in ln(omega)), so
+    # |G - exp(linear)| <= |exp(linear)|*(exp(that) - 1); the cubic's distance from the linear one is added
+    K, resolved, _ = curvature_bounds(w, G)
+    i = np.clip(np.searchsorted(lw, lx, side="right") - 1, 0, w.size - 2)
+    t = np.clip(lx - lw[i], 0.0, None)
+    span = lw[i + 1] - lw[i]
+    with np.errstate(over="ignore", invalid="ignore"):
+        deviation = np.where(resolved[i], K[i] * t * np.clip(span - t, 0.0, None) / 2, math.inf)
+        error = (np.abs(value - np.exp(linear)) + np.abs(np.exp(linear)) * np.expm1(deviation)
+                 + ROUNDING * np.abs(value))
     index = np.clip(np.searchsorted(w, x), 0, w.size - 1)
     near = np.minimum(np.abs(w[index] - x), np.abs(w[np.maximum(index - 1, 0)] - x))
     on_grid = near <= ON_GRID * x
@@ -174,6 +243,25 @@ def interpolate(part, omega: Any, name: str = "part") -> Interpolated:
     value = np.where(on_grid, G[exact], value)
     error = np.where(on_grid, 0.0, error)
     return Interpolated(value.reshape(shape), error.reshape(shape), on_grid.reshape(shape))
+
+
+def coarse_near(part, name: str = "part") -> float | None:
+    """The data frequency (rad/s) with the largest bend among those the data do not resolve, or None.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> w = np.logspace(0, 2, 11)
+    >>> coarse_near(ct.frd(1 / (1j * w + 1), w)) is None
+    True
+    >>> round(coarse_near(ct.frd(1 / ((1j * w) ** 2 + 0.14j * w + 49.0), w)), 3)   # the resonance at 7 rad/s
+    6.31
+    """
+    w, G = check_frd(part, name)
+    _, resolved, bend = curvature_bounds(w, G)
+    if resolved.all():
+        return None
+    return float(w[int(np.argmax(bend))])
 
 
 class ModelNeeded(ValueError):
@@ -212,5 +300,6 @@ def winding_number(values: np.ndarray) -> int:
     return int(round(float(np.sum(np.angle(z[1:] / z[:-1]))) / (2 * math.pi)))
 
 
-__all__ = ["ON_GRID", "Interpolated", "ModelNeeded", "check_frd", "interpolate", "is_frd", "refuse_time_domain",
+__all__ = ["CURVATURE_SAFETY", "MAX_BEND", "ON_GRID", "ROUNDING", "Interpolated", "ModelNeeded", "check_frd",
+           "coarse_near", "curvature_bounds", "interpolate", "is_frd", "refuse_time_domain",
            "winding_number"]

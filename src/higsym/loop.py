@@ -58,7 +58,7 @@ from . import _params, orbit
 from ._plotting import new_axes
 from .architectures import GeneralizedHIGS
 from .element import check_element
-from .frd import ModelNeeded, check_frd, is_frd, refuse_time_domain, winding_number
+from .frd import ModelNeeded, check_frd, coarse_near, is_frd, refuse_time_domain, winding_number
 from .linear import LinearElement, as_state_space, control, describe, evaluate, evaluate_with_error, is_linear_part
 from .response import frequency_response
 from .timedomain.blocks import LoopFeed, feedback
@@ -765,13 +765,17 @@ class Loop:
         return pre * P * post / (1 + pre * P * par)
 
     def interpolation_error(self, omega: float, n: Any = (1, 3, 5)) -> dict:
-        """The interpolation's error estimate at the harmonics ``n*omega`` (measured parts; 0 for models).
+        """The interpolation's error bound at the harmonics ``n*omega`` (measured parts; 0 for models).
 
-        For each part, the relative error estimate of its value at ``n*omega``
-        (:func:`higsym.frd.interpolate`: cubic against linear interpolation in ``log(omega)``,
-        0 on the data's frequencies); ``"G"``: their first-order effect on the loop seen by the
-        element, ``G = pre*P*post/(1 + pre*P*parallel)``, which is what the harmonic balance takes
-        at each harmonic. Returns ``{"n": n, "plant": ..., "pre": ..., "post": ..., "parallel": ..., "G": ...}``.
+        For each part, the bound on the relative error of its value at ``n*omega``
+        (:func:`higsym.frd.interpolate`: it holds where the curvature of ``ln G`` in ``ln(omega)``
+        between adjacent samples is at most :data:`higsym.frd.CURVATURE_SAFETY` times the data's own
+        around them, 0 on the data's frequencies, ``inf`` where the data do not resolve the response:
+        a resonance or a phase jump between samples); ``"G"``: the bound these give on the relative
+        error of the loop seen by the element, ``G = pre*P*post/(1 + pre*P*parallel)`` (carried through
+        the products and the feedback exactly, not to first order), which is what the harmonic balance
+        takes at each harmonic. Returns ``{"n": n, "plant": ..., "pre": ..., "post": ..., "parallel": ...,
+        "G": ...}``.
 
         Examples
         --------
@@ -786,16 +790,11 @@ class Loop:
         ns = np.atleast_1d(np.asarray(_params.check_harmonic(n), dtype=int))
         s = 1j * ns * w
         out = {"n": ns}
-        values = {}
         for k in ("plant", "pre", "post", "parallel"):
             value, error = evaluate_with_error(getattr(self, k), s, k)
-            values[k] = value
-            with np.errstate(divide="ignore", invalid="ignore"):
-                out[k] = np.where(error > 0, error / np.abs(value), 0.0)
-        inner = values["pre"] * values["plant"] * values["parallel"]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            feedback = np.where(inner != 0, np.abs(inner / (1 + inner)), 0.0)
-        out["G"] = out["pre"] + out["plant"] + out["post"] + feedback * (out["pre"] + out["plant"] + out["parallel"])
+            out[k] = _relative(value, error)
+        G, bound = _seen_with_error(self, ns * w)
+        out["G"] = _relative(G, bound)
         return out
 
     def linear_system_seen_by_element(self):
@@ -1139,10 +1138,18 @@ class CircleCriterion:
     ``Re(1 + k*G(j*omega)) > 0`` for every ``omega``; ``margin`` is the minimum of that real
     part (over the grid and ``omega`` to 0 and infinity), at ``worst_omega``. For an infinite
     sector (``k = inf``, e.g. a reset integrator: ``e*u >= 0``) the limit of that condition,
-    ``Re(1/k + G) > 0``, is taken in the form ``Re(1/G(j*omega)) > 0`` with a margin, i.e.
-    ``Re G >= margin*|G|**2``: ``G`` output strictly passive, which with ``e*u >= 0`` gives
-    stability; ``margin`` is the minimum of ``Re(1/G)`` (a ``G`` of relative degree 2 or more
-    sends it to ``-inf``).
+    ``Re(1/k + G) > 0``, i.e. ``Re G >= 0``, is taken in the form ``Re(1/G(j*omega)) > 0`` with a
+    margin, i.e. ``Re G >= margin*|G|**2``: ``G`` output strictly passive, which with ``e*u >= 0``
+    gives stability; ``margin`` is the minimum of ``Re(1/G)``. A ``G`` of relative degree 2 or more
+    sends ``Re(1/G)`` to ``-inf`` as ``omega -> inf`` (its phase passes -90 degrees, no passivity):
+    that is never certified, and ``margin`` is then ``Re(1/G)`` at the frequency where ``Re G`` is
+    most negative (``worst_omega``, finite: where the curve is deepest in the forbidden half-plane
+    ``Re <= 0``), with the reason in ``note``.
+
+    From measured parts (FRD) every value of the criterion is the worst case over the plants within
+    the interpolation's error bound (``G_error``, :func:`higsym.frd.interpolate`), on the data's
+    frequencies and between them; where the data do not resolve the response the answer is not
+    certified, ``too_coarse_near`` names the frequency and ``note`` says so.
 
     Examples
     --------
@@ -1164,6 +1171,21 @@ class CircleCriterion:
     worst_G: complex = field(default=complex(math.nan, math.nan), repr=False)
     #: where ``stable_linear_part`` comes from: the model's poles, the user's statement, or the data's Nyquist curve
     stability_from: str = "the poles of the model"
+    #: what the verdict rests on beyond the margin, in words ("" when nothing): an unbounded criterion, coarse data
+    note: str = ""
+    #: measured parts: the data frequency (rad/s) near which the data do not resolve the response, else None
+    too_coarse_near: float | None = None
+    #: measured parts: the bound on ``|G - G_true|`` at ``omega`` (0 on the data's frequencies), else None
+    G_error: np.ndarray | None = field(default=None, repr=False)
+
+    def __str__(self) -> str:
+        if self.too_coarse_near is not None:
+            return f"not certified: {self.note}"
+        verdict = "certified" if self.certified else "not certified"
+        text = f"{verdict}: margin {self.margin:.4g} at omega = {self.worst_omega:.4g} rad/s"
+        if not self.stable_linear_part:
+            text += "; the linear part seen by the core is unstable"
+        return text + (f"; {self.note}" if self.note else "")
 
     def decisive_point(self) -> tuple[float, complex]:
         """``(omega, G(j*omega))``: the point of the curve that decides the verdict, to be shown.
@@ -1188,8 +1210,7 @@ class CircleCriterion:
         near = math.isfinite(abs(self.worst_G)) and abs(self.worst_G) <= 10 * self._scale()
         if interior or near or not finite.any():
             return self.worst_omega, self.worst_G
-        with np.errstate(divide="ignore", invalid="ignore"):
-            value = np.real(1 / G) if not math.isfinite(self.k) else 1 + self.k * np.real(G)
+        value = _criterion(G, self.k)
         close = finite & (value <= self.margin + 0.05 * max(1.0, abs(self.margin)))
         if not close.any():
             return self.worst_omega, self.worst_G
@@ -1327,10 +1348,7 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
         return G * sector.after(x) if sector.after is not None else G
 
     def value(G):  # what must stay positive: Re(1 + k*G), or Re(1/G) for an infinite sector
-        if infinite:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                return np.real(1 / G)
-        return 1 + k * np.real(G)
+        return _criterion(G, k)
 
     poles = Gs.poles()
     source = "the poles of the model"
@@ -1347,14 +1365,22 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
                                np.log10(w[i + 1])), method="bounded", options={"xatol": 1e-12})
         if best.fun < margin:
             margin, worst = float(best.fun), float(10.0**best.x)
-    if infinite:  # the ends: Re(1/G) far above the grid (a relative degree above 1 sends it to -inf)
-        ends = [(float(value(seen(1e3 * float(w[-1])))[0]), math.inf)]
+    note = ""
+    if infinite:  # the end: Re(1/G) far above the grid, finite for a relative degree of 0 or 1
+        top = 1e3 * float(w[-1])
+        far, farther = (float(value(seen(x))[0]) for x in (top, 10 * top))
+        if farther < 0 and farther <= 10 * far:  # grows without bound (a relative degree of 2 or more)
+            margin, worst, note = _unbounded_passivity(lambda x: seen(x), w, omega is None)
+            ends = []
+        else:
+            ends = [(far, math.inf)]
     else:
         ends = [(1 + k * float(np.real(np.asarray(Gs.D).ravel()[0])), math.inf)]
     if stable:  # G(0) is finite only then
         at_zero = complex(np.asarray(Gs(0.0)).ravel()[0]) * (complex(sector.after(np.array([0.0]))[0])
                                                                 if sector.after is not None else 1)
-        ends.append((float(value(np.array([at_zero]))[0]), 0.0))
+        if not note:
+            ends.append((float(value(np.array([at_zero]))[0]), 0.0))
     for end_value, at in ends:
         if end_value < margin:
             margin, worst = end_value, at
@@ -1365,8 +1391,42 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
     else:
         worst_G = complex(seen(worst)[0])
     # strictly positive beyond round-off: a margin of 0 (the Nyquist curve touching -1/k) is not certified
-    return CircleCriterion(certified=stable and margin > 1e-9, stable_linear_part=stable, margin=margin,
-                           worst_omega=worst, k=k, omega=w, G=G, worst_G=worst_G, stability_from=source)
+    return CircleCriterion(certified=stable and margin > 1e-9 and not note, stable_linear_part=stable, margin=margin,
+                           worst_omega=worst, k=k, omega=w, G=G, worst_G=worst_G, stability_from=source, note=note)
+
+
+def _criterion(G: np.ndarray, k: float) -> np.ndarray:
+    """What the circle criterion needs positive at each frequency: ``1 + k*Re G``, or ``Re(1/G)`` for ``k = inf``."""
+    G = np.asarray(G, dtype=complex)
+    if math.isfinite(k):
+        return 1 + k * np.real(G)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.real(1 / G)
+
+
+def _unbounded_passivity(seen, w: np.ndarray, refine: bool) -> tuple[float, float, str]:
+    """``(margin, worst_omega, note)`` for ``k = inf`` when ``Re(1/G) -> -inf`` (relative degree 2 or more).
+
+    The margin is ``Re(1/G)`` where ``Re G`` is most negative on the grid (refined between its neighbours):
+    the point deepest in the forbidden half-plane ``Re <= 0``, a finite frequency.
+    """
+    G = np.asarray(seen(w), dtype=complex)
+    re = np.real(G)
+    i = int(np.argmin(re))
+    worst = float(w[i])
+    if refine and 0 < i < w.size - 1:
+        best = minimize_scalar(lambda lw: float(np.real(seen(10.0**lw))[0]), bounds=(np.log10(w[i - 1]),
+                               np.log10(w[i + 1])), method="bounded", options={"xatol": 1e-12})
+        if best.fun < re[i]:
+            worst = float(10.0**best.x)
+    Gw = complex(np.asarray(seen(worst)).ravel()[0])
+    note = (f"Re(1/G) -> -inf as omega -> inf (G has relative degree 2 or more: not output strictly passive), so the "
+            f"infinite sector is never certified; Re G is most negative, {Gw.real:.4g}, at omega = {worst:.4g} rad/s "
+            f"(the finite sector [0, k] is certified by the circle criterion at most for k < {-1 / Gw.real:.4g})"
+            if Gw.real < 0 else
+            "Re(1/G) -> -inf as omega -> inf (G has relative degree 2 or more: not output strictly passive), so the "
+            "infinite sector is never certified")
+    return float(_criterion(np.array([Gw]), math.inf)[0]), worst, note
 
 
 def _measured_grid(loop: Loop) -> np.ndarray:
@@ -1423,25 +1483,127 @@ def _measured_stability(loop: Loop, w: np.ndarray) -> tuple[bool, str]:
                         "(the measured parts assumed free of poles in the closed right half-plane)")
 
 
-def _measured_circle_criterion(loop: Loop, sector, omega, stable) -> CircleCriterion:
-    """:func:`circle_criterion` on the data's frequencies (a loop with measured parts)."""
-    w = _measured_grid(loop) if omega is None else np.asarray(_params.check_positive("omega", omega), float).ravel()
-    G = loop.seen_by_element(w)
-    if sector.parallel is not None:  # the branch beside the core, closed around G
-        G = G / (1 + G * evaluate(sector.parallel, 1j * w, "sector.parallel"))
-    if sector.after is not None:
-        G = G * sector.after(w)
-    k = float(sector.upper)
+#: points placed between adjacent data frequencies (geometrically) where a criterion from data is evaluated
+BETWEEN = 8
+
+
+def _relative(value: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """``error/|value|``, 0 where there is no error (a part that is 0, e.g. no parallel branch)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        value = np.real(1 / G) if not math.isfinite(k) else 1 + k * np.real(G)
-    i = int(np.argmin(value))
+        return np.where(error > 0, error / np.abs(value), 0.0)
+
+
+def _product_error(*relative: np.ndarray) -> np.ndarray:
+    """The relative error bound of a product from those of its factors: ``prod(1 + r) - 1``."""
+    out = np.ones_like(relative[0])
+    for r in relative:
+        out = out * (1 + r)
+    return out - 1
+
+
+def _feedback_error(inner: np.ndarray, r_inner: np.ndarray) -> np.ndarray:
+    """The relative error bound of ``1/(1 + inner)`` when ``inner`` has the relative error bound ``r_inner``.
+
+    ``|d(1 + inner)| <= |inner|*r_inner``; ``1/(1 + inner)`` then moves by at most that over
+    ``|1 + inner| - |inner|*r_inner`` relative to itself (``inf`` when the bound reaches 0).
+    """
+    with np.errstate(invalid="ignore"):  # no inner loop (0) has no error, whatever its factors' bounds
+        shift = np.where(inner == 0, 0.0, np.abs(inner) * r_inner)
+    room = np.abs(1 + inner) - shift
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(shift == 0, 0.0, np.where(room > 0, shift / room, math.inf))
+
+
+def _seen_with_error(loop: Loop, w: np.ndarray, sector=None) -> tuple[np.ndarray, np.ndarray]:
+    """``(G, bound)``: the loop seen by the element (or by the sector's core) at ``w`` and a bound on its error.
+
+    Each measured part's interpolation error bound (:func:`higsym.frd.interpolate`; ``inf`` where
+    the data do not resolve it) is carried through ``G = pre*P*post/(1 + pre*P*parallel)`` (and the
+    sector's ``parallel`` closed around it, its ``after`` behind it, both models) exactly: products
+    by ``prod(1 + r) - 1``, the feedbacks by :func:`_feedback_error`. The bound is absolute, on ``|G|``.
+    """
+    s = 1j * w
+    values, rel = {}, {}
+    for k in ("plant", "pre", "post", "parallel"):
+        value, error = evaluate_with_error(getattr(loop, k), s, k)
+        values[k], rel[k] = value, _relative(value, error)
+    inner = values["pre"] * values["plant"] * values["parallel"]
+    r_inner = _product_error(rel["pre"], rel["plant"], rel["parallel"])
+    G = values["pre"] * values["plant"] * values["post"] / (1 + inner)
+    r = _product_error(rel["pre"], rel["plant"], rel["post"], _feedback_error(inner, r_inner))
+    if sector is not None and sector.parallel is not None:  # the branch beside the core, closed around G
+        closed = G * evaluate(sector.parallel, s, "sector.parallel")
+        r = _product_error(r, _feedback_error(closed, r))
+        G = G / (1 + closed)
+    if sector is not None and sector.after is not None:
+        G = G * sector.after(w)
+    return G, np.abs(G) * r
+
+
+def _criterion_lower(G: np.ndarray, bound: np.ndarray, k: float) -> np.ndarray:
+    """The least value of :func:`_criterion` over every ``G_true`` with ``|G_true - G| <= bound``.
+
+    ``1 + k*(Re G - bound)``; for ``k = inf``, ``Re(1/G) - bound/(|G|*(|G| - bound))`` (``1/G`` moves by
+    at most that), ``-inf`` when the bound reaches the origin.
+    """
+    if math.isfinite(k):
+        return 1 + k * (np.real(G) - bound)
+    room = np.abs(G) - bound
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(room > 0, _criterion(G, k) - bound / (np.abs(G) * room), -math.inf)
+
+
+def _with_between(w: np.ndarray, between: int = BETWEEN) -> np.ndarray:
+    """``w`` with ``between`` geometric points added in each interval (the data's own points kept exactly)."""
+    if w.size < 2:
+        return w
+    t = np.arange(between + 1) / (between + 1)
+    inner = np.exp(np.log(w[:-1])[:, None] + np.diff(np.log(w))[:, None] * t[None, :]).ravel()
+    inner[::between + 1] = w[:-1]
+    return np.concatenate([inner, w[-1:]])
+
+
+def _measured_circle_criterion(loop: Loop, sector, omega, stable) -> CircleCriterion:
+    """:func:`circle_criterion` from data: worst case over the interpolation's error bound (a loop with FRD parts).
+
+    The criterion is evaluated on the data's frequencies and :data:`BETWEEN` points between each
+    adjacent pair (or on ``omega``), each value the least over every ``G`` within the error bound
+    (:func:`_seen_with_error`, :func:`_criterion_lower`). Where the data do not resolve a measured
+    part (the bound is ``inf``), the answer is not certified and names the data frequency.
+    """
+    data = _measured_grid(loop)
+    w = (_with_between(data) if omega is None
+         else np.asarray(_params.check_positive("omega", omega), float).ravel())
+    G, bound = _seen_with_error(loop, w, sector)
+    k = float(sector.upper)
+    lower = _criterion_lower(G, bound, k)
     if stable is None:
-        stable, source = _measured_stability(loop, w)
+        stable, source = _measured_stability(loop, data if omega is None else w)
     else:
         stable, source = bool(stable), "stated by the user"
-    margin = float(value[i])
+    coarse, note = None, ""
+    if not np.all(np.isfinite(bound)):
+        names = [name for name in loop.measured if name != "element"]
+        near = [x for x in (coarse_near(getattr(loop, name), name) for name in names) if x is not None]
+        j = int(np.flatnonzero(~np.isfinite(bound))[0])
+        coarse = float(near[0]) if near else float(w[j])
+        note = (f"the data are too coarse near omega = {coarse:.4g} rad/s (adjacent samples bend by "
+                f"more than higsym.frd.MAX_BEND there: a resonance or a phase jump between them), so no bound on "
+                f"the response between them holds; measure more densely there")
+    i = int(np.argmin(np.where(np.isfinite(bound), lower, math.inf))) if np.any(np.isfinite(bound)) else 0
+    margin = -math.inf if coarse is not None else float(lower[i])
+    worst = coarse if coarse is not None else float(w[i])
+    worst_G = complex(G[np.argmin(np.abs(w - worst))])
+    if coarse is None:
+        nominal = float(_criterion(G[i:i + 1], k)[0])
+        note = (f"from the data on [{data[0]:.4g}, {data[-1]:.4g}] rad/s, the worst case over the interpolation's "
+                f"error bound (largest {float(np.max(bound)):.3g}; the margin without it {nominal:.4g}); beyond "
+                f"the data's range nothing is checked")
+        if not math.isfinite(k) and margin < 0 and float(np.real(G[-1])) < 0:
+            note += "; Re G < 0 at the data's end (a relative degree of 2 or more is never certified)"
     return CircleCriterion(certified=bool(stable) and margin > 1e-9, stable_linear_part=bool(stable), margin=margin,
-                           worst_omega=float(w[i]), k=k, omega=w, G=G, worst_G=complex(G[i]), stability_from=source)
+                           worst_omega=worst, k=k, omega=w, G=G, worst_G=worst_G, stability_from=source, note=note,
+                           too_coarse_near=coarse, G_error=bound)
 
 
 def hosidf_frd(element, omega: Any, n: int = 1):
