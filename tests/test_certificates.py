@@ -216,3 +216,54 @@ def test_random_loops_twenty_certified_ones_all_converge():
     rows, bad = certified_not_converged(20, 3)
     assert sum(bool(r["circle"] or r["lmi"]) for r in rows) >= 5  # the test sees certified loops
     assert not bad, bad
+
+
+# --- each certificate on its own (issue 31) --------------------------------------------------------
+
+def test_certify_a_measured_loop_gives_the_circle_verdict_from_data_and_the_lmi_refusal():
+    """A loop with an FRD plant: the circle criterion answers from the data as the model's does; the LMI refuses."""
+    model = stable_loop()
+    w = np.logspace(-3, 4, 2000)
+    data = Loop(ct.frd(np.squeeze(model.plant(1j * w)), w), HIGS(1, 2), pre=3.0)
+    c = certify(data, lmi=True)
+    reference = circle_criterion(model)
+    assert c.circle is not None and c.circle.certified == reference.certified is True
+    assert c.circle.margin <= reference.margin + 1e-12  # the worst case over the error bound
+    assert c.lmi is None and c.by == ["circle"]
+    assert c.reasons["lmi"].startswith("lmi certificate: refused: needs a model of the plant")
+    assert c.reasons["circle"].startswith("certified: margin")
+    with pytest.raises(OutOfScope, match="needs a model of the plant"):
+        lmi_certificate(data)
+
+
+def test_certify_a_coarse_measured_loop_names_the_frequency():
+    w0 = 10**0.6
+    plant = w0**2 / ((s + 1) * (s**2 + 0.1 * w0 * s + w0**2))  # damping 0.05, between 5-per-decade samples
+    w = np.logspace(-2, 3, 26)
+    c = certify(Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1.0, 0.2)), lmi=False)
+    assert not c.certified and c.circle.too_coarse_near is not None
+    assert w0 / 10**0.2 <= c.circle.too_coarse_near <= w0 * 10**0.2
+    assert c.reasons["circle"].startswith("not certified: the data are too coarse near omega = ")
+
+
+@pytest.mark.parametrize("plant_of", [lambda: 1 / (s + 1) ** 2, lambda: 1 / ((s + 1) * (s + 2))])
+def test_clegg_loop_infinite_sector_margin_is_finite_at_a_finite_frequency(plant_of):
+    """Sector [0, inf): Re(1/G) -> -inf for a relative degree 2, so never certified; the margin is Re(1/G)
+    where Re G is most negative, checked against that point found on a dense grid of the plant's own formula."""
+    plant = plant_of()
+    c = circle_criterion(Loop(plant, CleggIntegrator(1.0)))
+    w = np.logspace(-3, 3, 600001)
+    num, den = (np.asarray(x, dtype=float).ravel() for x in (plant.num[0][0], plant.den[0][0]))
+    G = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+    i = int(np.argmin(G.real))
+    assert not c.certified and math.isfinite(c.margin) and math.isfinite(c.worst_omega)
+    assert abs(c.worst_omega - w[i]) < 1e-4 * w[i]
+    at = complex(np.polyval(num, 1j * c.worst_omega) / np.polyval(den, 1j * c.worst_omega))
+    assert at.real <= G[i].real + 1e-12 and abs(c.margin - (1 / at).real) < 1e-9 * abs(c.margin)
+    assert "relative degree 2" in c.note and "never certified" in str(c)
+
+
+def test_clegg_loop_of_relative_degree_one_is_certified_by_output_strict_passivity():
+    """1/G = 1 + s: Re(1/G) = 1 at every frequency (the margin, independent of the grid)."""
+    c = circle_criterion(Loop(1 / (s + 1), CleggIntegrator(1.0)))
+    assert c.certified and abs(c.margin - 1) < 1e-9 and c.note == ""

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from higsym import HIGS
-from higsym.frd import check_frd, interpolate, winding_number
+from higsym.frd import check_frd, coarse_near, curvature_bounds, interpolate, winding_number
 from higsym.linear import evaluate, evaluate_with_error
 from higsym.loop import Loop, circle_criterion, pid_loop
 from higsym.orbit import periodic_orbit
@@ -223,3 +223,73 @@ def test_what_a_measured_sweep_cannot_do_is_refused():
             data.closed_loop_hosidf([1.0], n_max=3, samples=64, symmetry="none")
         with pytest.raises(ValueError, match="plant is measured data .* stability .* needs a model"):
             data.closed_loop_hosidf([1.0], n_max=3, samples=64, stability=True)
+
+
+# --- coarse data: the bound and the decisions on it (issue 31) ---------------------------------------
+
+W0 = 10**0.6  # a resonance between the samples 10**(j/5) of 5 points per decade
+
+
+def coarse_plant(zeta=0.05):
+    return W0**2 / ((s + 1) * (s**2 + 2 * zeta * W0 * s + W0**2))
+
+
+def per_decade(points):
+    return np.logspace(-2, 3, 5 * points + 1)
+
+
+@pytest.mark.parametrize("points", [5, 50])
+def test_interpolation_bound_holds_at_every_harmonic_on_coarse_grids(points):
+    """True error <= stated at 128 harmonics of three base frequencies; the bound is inf (unresolved) only near
+    the resonance, and at 5 points per decade it is inf there."""
+    plant = coarse_plant()
+    w = per_decade(points)
+    loop = Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1.0, 1.0), pre=2.0)
+    model = Loop(plant, HIGS(1.0, 1.0), pre=2.0)
+    flagged = []
+    for omega in (0.05, 0.1234, 1.0):
+        k = np.arange(1, 129)
+        k = k[k * omega <= w[-1]]
+        stated = loop.interpolation_error(omega, k)["G"]
+        true = np.abs(loop.seen_by_element(k * omega) - model.seen_by_element(k * omega))
+        true = true / np.abs(model.seen_by_element(k * omega))
+        assert np.all(true <= stated)
+        flagged.extend((k * omega)[~np.isfinite(stated)])
+    flagged = np.array(flagged)
+    if points == 5:
+        assert flagged.size and np.all((flagged > W0 / 10) & (flagged < W0 * 10))
+        assert np.any(np.abs(np.log(flagged / W0)) < 0.2)
+    else:
+        assert flagged.size == 0
+
+
+def test_a_phase_jump_between_samples_is_unresolved():
+    """Damping 0.01 at 50 points per decade: the phase falls by most of 180 degrees within about one interval."""
+    w = per_decade(50)
+    K, resolved, bend = curvature_bounds(w, np.squeeze(coarse_plant(0.01)(1j * w)))
+    lo, hi = w[:-1][~resolved], w[1:][~resolved]  # the unresolved intervals: within the stencils around W0
+    spacing = math.log(10) / 50
+    assert lo.size and np.all(np.log(lo / W0) > -3.01 * spacing) and np.all(np.log(hi / W0) < 3.01 * spacing)
+    assert np.max(bend) > 1 and np.all(np.isfinite(K))
+    assert coarse_near(ct.frd(np.squeeze(coarse_plant(0.01)(1j * w)), w)) == pytest.approx(W0, rel=0.05)
+
+
+@pytest.mark.parametrize("k_h", [0.2, 1.0])
+def test_circle_criterion_from_coarse_data_holds_for_the_true_plant_or_says_too_coarse(k_h):
+    """5 points per decade: not certified, too coarse near the resonance (the spline alone would read the curve
+    between the samples); 50 and 500: the margin from data is at most the model's (the worst case holds)."""
+    plant = coarse_plant()
+    reference = circle_criterion(Loop(plant, HIGS(1.0, k_h)))
+    for points in (5, 50, 500):
+        w = per_decade(points)
+        c = circle_criterion(Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1.0, k_h)))
+        if points == 5:
+            assert not c.certified and c.margin == -math.inf
+            assert abs(math.log(c.too_coarse_near / W0)) < math.log(10) / 5
+            assert str(c).startswith(f"not certified: the data are too coarse near omega = {c.too_coarse_near:.4g}")
+        else:
+            assert c.too_coarse_near is None and c.margin <= reference.margin
+            assert not c.certified or reference.certified
+    # the model's own check: certified at k_h = 0.2, not at 1 (a margin computed by python-control's evaluation)
+    G = np.squeeze(plant(1j * np.logspace(-2, 3, 200001)))
+    assert reference.certified == bool(1 + k_h * np.min(G.real) > 0)

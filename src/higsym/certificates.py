@@ -202,7 +202,7 @@ def hybrid_form(loop: Loop) -> HybridForm:
     Raises
     ------
     OutOfScope
-        For a linear loop, an element without a sector or without HIGS parameters, ``0 < alpha < 1``,
+        For a loop with a measured part (an FRD: the LMIs need a model), a linear loop, an element without a sector or without HIGS parameters, ``0 < alpha < 1``,
         a filter behind the core, a describing function that is not the reading's, an improper
         linear part seen by the core.
 
@@ -219,6 +219,10 @@ def hybrid_form(loop: Loop) -> HybridForm:
     where = "lmi certificate"
     if not isinstance(loop, Loop):
         raise TypeError(f"loop must be a higsym.loop.Loop; got {type(loop).__name__}")
+    if loop.is_measured:
+        names = ", ".join(loop.measured)
+        raise OutOfScope(f"{where}: refused: needs a model of the {loop.measured[0]} ({names} measured data, an FRD): "
+                         "the LMIs are on the loop's state-space form; the circle criterion can use the data")
     if loop.is_linear:
         raise OutOfScope(f"{where}: the loop is linear (its poles decide; see Loop.linear_system_seen_by_element)")
     sector = loop.element.sector()
@@ -570,7 +574,10 @@ class Certification:
 def certify(loop: Loop, lmi: bool = True, pieces: int = 4, decay_rate: bool = False) -> Certification:
     """The circle criterion and (``lmi=True``, cvxpy installed) :func:`lmi_certificate`, with the reasons.
 
-    A certificate that does not apply (out of scope, solver missing) is ``None`` with its reason.
+    Each certificate is tried on its own: one that does not apply (out of scope, solver missing, a
+    measured part the LMI cannot use) is ``None`` with its reason, and the other still answers. A loop
+    with a measured part (an FRD) gets the circle criterion from the data (the worst case over the
+    interpolation's error bound, :func:`higsym.loop.circle_criterion`) and the LMI's refusal.
 
     Examples
     --------
@@ -578,14 +585,23 @@ def certify(loop: Loop, lmi: bool = True, pieces: int = 4, decay_rate: bool = Fa
     >>> c = certify(pid_loop(0.5))
     >>> c.certified, c.reasons["lmi"].split(":")[0]
     (False, 'lmi certificate')
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> from higsym.loop import Loop
+    >>> w = np.logspace(-3, 4, 2000)
+    >>> measured = Loop(ct.frd(1 / ((1j * w + 1) * (1j * w + 2)), w), HIGS(1, 2), pre=3.0)
+    >>> c = certify(measured)
+    >>> c.by, c.reasons["lmi"].split(": ")[1]
+    (['circle'], 'refused')
     """
+    if not isinstance(loop, Loop):
+        raise TypeError(f"loop must be a higsym.loop.Loop; got {type(loop).__name__}")
     reasons = {}
     try:
         circle = circle_criterion(loop)
-        reasons["circle"] = (f"{'certified' if circle.certified else 'not certified'}: margin {circle.margin:.4g}"
-                             + ("" if circle.stable_linear_part else "; the linear part seen by the core is unstable"))
-    except TypeError as exc:
-        circle, reasons["circle"] = None, f"circle criterion: {exc}"
+        reasons["circle"] = str(circle)
+    except (TypeError, ValueError) as exc:  # no sector; measured parts without a common frequency range
+        circle, reasons["circle"] = None, f"circle criterion: refused: {exc}"
     cert = None
     if not lmi:
         reasons["lmi"] = "lmi certificate: not asked for"
