@@ -8,6 +8,7 @@ model).
 
 import inspect
 import math
+import re
 
 import control as ct
 import numpy as np
@@ -16,7 +17,7 @@ import pytest
 from higsym import HIGS
 from higsym.frd import check_frd, coarse_near, curvature_bounds, interpolate, winding_number
 from higsym.linear import evaluate, evaluate_with_error
-from higsym.loop import Loop, circle_criterion, pid_loop
+from higsym.loop import HarmonicsNotCovered, Loop, circle_criterion, pid_loop
 from higsym.orbit import periodic_orbit
 
 s = ct.tf("s")
@@ -293,3 +294,35 @@ def test_circle_criterion_from_coarse_data_holds_for_the_true_plant_or_says_too_
     # the model's own check: certified at k_h = 0.2, not at 1 (a margin computed by python-control's evaluation)
     G = np.squeeze(plant(1j * np.logspace(-2, 3, 200001)))
     assert reference.certified == bool(1 + k_h * np.min(G.real) > 0)
+
+
+# --- the harmonics the data cover (issue 31) -----------------------------------------------------------
+
+def type1_measured(top):
+    plant = 1 / (s * (s + 1))
+    w = np.logspace(-2, math.log10(top), 1000)
+    return Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1, 2), pre=2.0), Loop(plant, HIGS(1, 2), pre=2.0)
+
+
+@pytest.mark.parametrize("omega", [1.0, 10.0])
+def test_measured_closed_loop_default_takes_the_harmonics_the_data_cover(omega):
+    """Data to 1000 rad/s: the default balance takes samples/2 <= 1000/omega and agrees with the model's balance
+    at 2048 samples; it warns (naming the highest covered harmonic) and notes the rest's estimated share."""
+    data, model = type1_measured(1000.0)
+    with pytest.warns(HarmonicsNotCovered, match=r"harmonics up to k = (\d+) \(the highest covered\)"):
+        a = data.closed_loop_hosidf([omega], progress=False)
+    assert a.samples // 2 * omega <= 1000.0 < (a.samples // 2 + 2) * omega and not a.failures
+    assert a.n[-1] <= a.samples // 4
+    b = model.closed_loop_hosidf([omega], n_max=int(a.n[-1]), samples=2048, progress=False, symmetry="half-wave")
+    share = float(re.search(r"hold an estimated (\S+) of the error", a.notes[omega]).group(1))
+    # what the model's finer balance adds is within the estimated share of the harmonics left out (plus the solver)
+    assert np.max(np.abs(a.S - b.S)) / abs(b.S[0, 0]) <= max(share, 1e-9)
+    assert f"harmonics up to k = {a.samples // 2} of omega" in a.notes[omega]
+
+
+def test_measured_closed_loop_refusal_names_the_samples_that_answer():
+    data, _ = type1_measured(1000.0)
+    with pytest.raises(ValueError, match=r"samples = 2048 needs .* 1024 rad/s, beyond the data .* use samples <= 2000"):
+        data.closed_loop_hosidf([1.0], samples=2048, progress=False)
+    with pytest.raises(ValueError, match=r"harmonic 25 of omega = 40 rad/s.* ask for omega <= 31.25 rad/s"):
+        data.closed_loop_hosidf([40.0], progress=False)

@@ -202,7 +202,8 @@ def hybrid_form(loop: Loop) -> HybridForm:
     Raises
     ------
     OutOfScope
-        For a loop with a measured part (an FRD: the LMIs need a model), a linear loop, an element without a sector or without HIGS parameters, ``0 < alpha < 1``,
+        For a loop with a measured part (an FRD: the LMIs need a model), a linear loop, an element without
+        a sector or without HIGS parameters, ``0 < alpha < 1``,
         a filter behind the core, a describing function that is not the reading's, an improper
         linear part seen by the core.
 

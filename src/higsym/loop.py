@@ -841,11 +841,19 @@ class Loop:
             return self._measured_closed_loop_hosidf(omega, n_max, source, **options)
         return orbit.closed_loop_hosidf(self, omega, n_max, source, **options)
 
-    def _measured_closed_loop_hosidf(self, omega, n_max=101, source="r", amplitude=1.0, samples=2048,
+    def _measured_closed_loop_hosidf(self, omega, n_max=101, source="r", amplitude=1.0, samples=None,
                                      variant="paper", starts=("df", "gain", "integrator"), base="incremental",
                                      executor="serial", progress=None, chunk=5, all_starts=False, symmetry="auto",
                                      stability=False):
-        """:meth:`closed_loop_hosidf` for a loop with measured parts: serial, half-wave symmetric orbits."""
+        """:meth:`closed_loop_hosidf` for a loop with measured parts: serial, half-wave symmetric orbits.
+
+        ``samples=None`` (the default here) takes the harmonics the data cover
+        (:func:`_measured_samples`: at most 2048, as for models, and ``samples/2`` harmonics of the
+        highest ``omega`` inside the data), ``n_max`` clipped to ``samples/4`` with it; each frequency's
+        ``notes`` entry names the highest harmonic covered and the estimated share of the rest
+        (:func:`_uncovered_share`), and a :class:`HarmonicsNotCovered` warning says so once when fewer
+        than 2048 samples were taken.
+        """
         _params.check_choice("symmetry", symmetry, ("auto", "half-wave", "none"))
         if symmetry == "none":
             raise ValueError("symmetry='none' needs the loop's parts at s -> 0 (the mean's balance); measured parts "
@@ -855,9 +863,12 @@ class Loop:
         w = np.atleast_1d(np.asarray(_params.check_positive("omega", omega), dtype=float)).ravel()
         if w.size == 0:
             raise ValueError("omega must hold at least one frequency (it is empty)")
-        samples = _params.check_integer("samples", samples, 64, multiple_of=4)
+        samples, auto, top = _measured_samples(self, float(np.max(w)), samples)
+        if auto and isinstance(n_max, (int, np.integer)) and not isinstance(n_max, bool) and n_max > samples // 4:
+            n_max = samples // 4  # the highest harmonic a balance with these samples reports
         _params.check_integer("n_max", n_max, 1, samples // 4)
         ns = np.arange(1, int(n_max) + 1, 2)
+        notes = {}
         keys = dict(source=source, amplitude=amplitude, samples=samples, variant=variant)
         rows, previous, failures = [], None, {}
         for x in w:
@@ -871,6 +882,11 @@ class Loop:
                 failures[float(x)], previous = str(exc), None
                 continue
             previous = found
+            share = _uncovered_share(found, samples)
+            notes[float(x)] = (f"harmonics up to k = {samples // 2} of omega (k*omega <= {samples // 2 * x:.6g} rad/s; "
+                               f"the data reach {top:.6g} rad/s) in the balance; the harmonics above n = "
+                               f"{samples // 4} hold an estimated {share:.2g} of the error's RMS (the top octave's "
+                               "share: it bounds the rest if |S_n| falls at least as 1/n beyond)")
             rows.append((found.hosidf("e", ns), found.hosidf("y", ns), found.hosidf("u", ns), pred, found.iterations,
                          1 + len(found.alternatives)))
         cols = list(zip(*rows))
@@ -880,7 +896,8 @@ class Loop:
                                       e_df=np.stack([p["e"] for p in cols[3]], axis=1),
                                       y_df=np.stack([p["y"] for p in cols[3]], axis=1),
                                       u_df=np.stack([p["u"] for p in cols[3]], axis=1),
-                                      iterations=np.array(cols[4]), orbits_found=np.array(cols[5]), failures=failures)
+                                      iterations=np.array(cols[4]), orbits_found=np.array(cols[5]), failures=failures,
+                                      notes=notes)
 
     # -- time domain ----------------------------------------------------------------------------
 
@@ -1126,6 +1143,68 @@ class Loop:
         a = _params.check_finite_scalar("amplitude", amplitude)
         return self._checked(lambda t: {source: a * np.sin(w * t)}, t_end, step, tol, period=2 * math.pi / w,
                              **options)
+
+
+
+class HarmonicsNotCovered(UserWarning):
+    """A measured loop's harmonic balance took fewer harmonics than the default, the data ending below them.
+
+    Examples
+    --------
+    >>> issubclass(HarmonicsNotCovered, UserWarning)
+    True
+    """
+
+
+#: the model's default number of samples per period in the harmonic balance
+DEFAULT_SAMPLES = 2048
+
+
+def _measured_samples(loop: Loop, omega: float, samples) -> tuple[int, bool, float]:
+    """``(samples, chosen, top)``: the harmonic balance's samples per period for the measured loop at ``omega``.
+
+    The balance needs every part at ``k*omega`` for ``k = 1 .. samples/2``; ``top`` is the highest
+    frequency every measured part covers. ``samples=None`` takes the largest multiple of 4 up to
+    :data:`DEFAULT_SAMPLES` with ``samples/2*omega <= top`` (``chosen`` True); a given ``samples`` is
+    checked against ``top``, and either is refused below 64 with the options that answer.
+    """
+    tops = [float(np.asarray(getattr(loop, k).omega, dtype=float)[-1]) for k in loop.measured if k != "element"]
+    if "element" in loop.measured:
+        tops.append(float(np.asarray(loop.linear_element.omega, dtype=float)[-1]))
+    top = min(tops)
+    covered = int(math.floor(top / omega * (1 + 1e-12)))  # the harmonics k*omega inside the data
+    fits = min(DEFAULT_SAMPLES, 4 * (covered // 2))
+    if samples is None:
+        if fits < 64:
+            raise ValueError(f"the data reach {top:.6g} rad/s, harmonic {covered} of omega = {omega:.6g} rad/s; the "
+                             f"harmonic balance needs harmonics up to at least 32 (samples >= 64): ask for omega <= "
+                             f"{top / 32:.6g} rad/s, or extend the data")
+        if fits < DEFAULT_SAMPLES:
+            warnings.warn(f"the data reach {top:.6g} rad/s: the harmonic balance at omega = {omega:.6g} rad/s takes "
+                          f"samples = {fits}, harmonics up to k = {fits // 2} (the highest covered), instead of "
+                          f"{DEFAULT_SAMPLES}; the rest's estimated share is in the result's notes",
+                          HarmonicsNotCovered, stacklevel=4)
+        return fits, True, top
+    samples = _params.check_integer("samples", samples, 64, multiple_of=4)
+    if samples // 2 > covered:
+        raise ValueError(f"samples = {samples} needs the parts at k*omega up to {samples // 2}*omega = "
+                         f"{samples // 2 * omega:.6g} rad/s, beyond the data (to {top:.6g} rad/s); use samples <= "
+                         f"{fits} (a multiple of 4 with samples/2*omega inside the data) or samples=None (chosen "
+                         f"from the data)" + ("" if fits >= 64 else f", or omega <= {top / 32:.6g} rad/s"))
+    return samples, False, top
+
+
+def _uncovered_share(found, samples: int) -> float:
+    """The estimated share of the error's RMS above harmonic ``samples/4``: the top octave's.
+
+    ``sqrt(sum |S_n|^2)`` over the odd ``n`` in ``(samples/8, samples/4]`` over that over all odd
+    ``n <= samples/4``; if ``|S_n|`` falls at least as ``1/n`` beyond, the harmonics above
+    ``samples/4`` (those the data do not cover among them) hold at most that.
+    """
+    n = np.arange(1, samples // 4 + 1, 2)
+    S = np.abs(found.hosidf("e", n))
+    total = float(np.sqrt(np.sum(S**2)))
+    return float(np.sqrt(np.sum(S[n > samples // 8] ** 2))) / total if total > 0 else 0.0
 
 
 # --- stability -----------------------------------------------------------------------------------
@@ -1648,3 +1727,4 @@ __all__ = ["Loop", "LoopResponse", "CircleCriterion", "DivergenceWarning", "Verd
            "warn_if_diverging", "SETTLE_BAND", "GROWTH_FACTOR", "GROWTH_FLOOR", "VERDICTS", "as_element",
            "circle_criterion", "hosidf_frd", "linear_states", "pid_loop", "COMPILED", "HOLDS",
            "halve_until_converged", "relative_change", "rise_time", "settling_time"]
+__all__ += ["BETWEEN", "DEFAULT_SAMPLES", "HarmonicsNotCovered"]
