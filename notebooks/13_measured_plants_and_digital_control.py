@@ -19,7 +19,7 @@
 # 1. *From a measured FRF to the closed-loop harmonics*: the plant given as a
 #    `control.FrequencyResponseData` (a mass-spring-damper behind a small delay, measured on 2000
 #    log-spaced points with 1 % noise); `Loop` answers in the frequency domain from the data
-#    (`higsym.frd`: interpolated between the data's points, with an error estimate, refused beyond).
+#    (`higsym.frd`: interpolated between the data's points, with an error bound, refused beyond).
 # 2. *The element in a digital controller*: `higsym.discrete.DiscreteHIGS` computed once per
 #    sample, its HOSIDFs for a sine whose period is a whole number of samples, and the sampled PID
 #    loop (zero-order hold, controller at 10 and 50 kHz) against the continuous one.
@@ -90,14 +90,16 @@ for wk in 2 * math.pi * np.array([50.0, 200.0, 800.0]):
     Sm = from_model.periodic_orbit(wk, samples=256).hosidf("e", ns)
     est = from_data.interpolation_error(wk, ns)["G"]
     rows.append((wk / (2 * math.pi), np.abs(Sd), np.abs(Sd - Sm) / abs(Sm[0]), est))
-print(f"{'f [Hz]':>7} {'|S_1|':>8} {'|S_3|':>8} {'|S_5|':>8} {'max|dS_n|/|S_1|':>16} {'interp. estimate':>17}")
+print(f"{'f [Hz]':>7} {'|S_1|':>8} {'|S_3|':>8} {'|S_5|':>8} {'max|dS_n|/|S_1|':>16} {'interp. bound':>17}")
 for f, S, d, est in rows:
     print(f"{f:7.0f} {S[0]:8.4f} {S[1]:8.4f} {S[2]:8.4f} {np.max(d):16.2e} {np.max(est):17.2e}")
 
 # %% [markdown]
 # The data's noise enters the answers as it is (about its 1 %); the interpolation between the
-# data's points adds its own error, estimated per harmonic (cubic against linear interpolation in
-# `log(omega)`). With exact data on a grid that contains the harmonics the two routes agree to
+# data's points adds its own error, bounded per harmonic (`higsym.frd`: under the assumption that
+# the curvature of `ln G` in `log(omega)` between samples is at most 4 times the data's own around
+# them; infinite where the data do not resolve the response, and a certificate from the data then
+# says so). With exact data on a grid that contains the harmonics the two routes agree to
 # the solver's tolerance (`tests/test_frd.py`; the table in `benchmarks/digital.py`). The time
 # domain needs a model:
 

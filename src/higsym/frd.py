@@ -9,12 +9,31 @@ circle criterion, the closed-loop HOSIDFs by harmonic balance, which need them a
 
 Interpolation (:func:`interpolate`): between the data's frequencies the response is taken as
 a cubic spline in ``log(omega)`` of ``log|G|`` and of the unwrapped phase (a smooth,
-minimum-assumption interpolant that keeps a resonance's shape and a delay's linear phase). Its
-error is estimated per frequency as the distance between that cubic and the linear
-interpolant of the same quantities (:attr:`Interpolated.error`; zero on the data's own
-frequencies, where the value is the datum). The data's own noise is not in that estimate: it
-enters every answer as it is. Outside ``[omega[0], omega[-1]]`` nothing is extrapolated: a
-``ValueError`` names the part, the frequency asked for and the data's range.
+minimum-assumption interpolant that keeps a resonance's shape and a delay's linear phase).
+
+Its error is bounded (:attr:`Interpolated.error`; zero on the data's own frequencies, where the
+value is the datum). Samples alone bound nothing between them; the bound rests on one assumption about
+the response, stated in terms of the data: between adjacent samples the curvature of ``ln G`` in
+``ln(omega)``, ``|d^2 ln G/d(ln omega)^2|``, is at most :data:`CURVATURE_SAFETY` (4) times the
+largest second divided difference of the data on the stencils around the interval
+(:func:`curvature_bounds`). On an interval of width ``h`` in ``ln(omega)`` with that curvature bound
+``K``, the linear interpolant of ``ln G`` is off by at most ``K*t*(h - t)/2`` at the distance ``t``
+from its left end, so ``|G - exp(linear)| <= |exp(linear)|*(exp(K*t*(h - t)/2) - 1)``; the bound is
+that plus the cubic's distance from the linear interpolant (and a relative :data:`ROUNDING`). A
+response the data do not resolve violates the assumption visibly: where the data bend at a sample
+by more than :data:`MAX_BEND` (1: the slope of ``ln G`` turning by more than 1 from one interval to
+the next, e.g. the phase of a lightly damped resonance falling by most of 180 degrees between two
+samples), the bound is ``inf`` on the intervals around it (:attr:`Interpolated.resolved`,
+:func:`coarse_near` names the frequency), and every decision taken from the data there says that
+the data are too coarse. What no rule on samples can see, a feature that leaves every sample as it
+would be without it (a resonance and an anti-resonance of equal damping together between two
+samples), is excluded by the assumption, not detected. On resonances of damping 0.005 to 0.5
+between the samples of 5, 50 and 333 points per decade the true error is at most 0.43, 0.12 and 0.07
+of the bound wherever one is given (``tests/test_frd.py`` asserts it at 5 and 50).
+
+The data's own noise is not in the bound: it enters every answer as it is. Outside
+``[omega[0], omega[-1]]`` nothing is extrapolated: a ``ValueError`` names the part, the frequency
+asked for and the data's range.
 
 Examples
 --------

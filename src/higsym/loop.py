@@ -1389,8 +1389,13 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
     low end, and no encirclement of the origin by ``1 + pre*P*parallel`` on the data's Nyquist
     curve).
     ``result.stability_from`` says which. For measured parts the grid is the data's (the
-    frequencies common to all measured parts, or ``omega`` inside them) and the margin is over
-    it only (no refinement between points, no ends beyond the data).
+    frequencies common to all measured parts) with :data:`BETWEEN` points between each adjacent
+    pair, or ``omega`` inside them, and every value of the criterion is the worst case over the
+    plants within the interpolation's error bound (:func:`higsym.frd.interpolate`: it holds under
+    a stated assumption on the curvature between samples, and is ``inf`` where the data do not
+    resolve the response). The verdict then holds for every such plant, or is "not certified: the
+    data are too coarse near omega = ..." (``result.too_coarse_near``). Beyond the data's range
+    nothing is checked (``result.note`` says so).
 
     Raises
     ------
