@@ -326,3 +326,22 @@ def test_measured_closed_loop_refusal_names_the_samples_that_answer():
         data.closed_loop_hosidf([1.0], samples=2048, progress=False)
     with pytest.raises(ValueError, match=r"harmonic 25 of omega = 40 rad/s.* ask for omega <= 31.25 rad/s"):
         data.closed_loop_hosidf([40.0], progress=False)
+
+
+def test_measured_closed_loop_notes_where_the_data_do_not_resolve_the_harmonics():
+    """The coarse resonance plant: the orbit is found from the spline, and the note says the data do not resolve G
+    near the resonance; on dense data the note gives the bound, and it holds against the model's G."""
+    plant = coarse_plant()
+    w = per_decade(5)
+    r = Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1, 2), pre=2.0).closed_loop_hosidf(
+        [1.0], n_max=5, samples=256, progress=False)
+    where = float(re.search(r"do not resolve G near (\S+) rad/s", r.notes[1.0]).group(1))
+    assert abs(math.log(where / W0)) < math.log(10) / 5
+    w = per_decade(500)
+    dense = Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1, 2), pre=2.0)
+    r = dense.closed_loop_hosidf([1.0], n_max=5, samples=256, progress=False)
+    bound = float(re.search(r"bound on G at those harmonics: at most (\S+) \(relative\)", r.notes[1.0]).group(1))
+    k = np.arange(1, 129)
+    model = Loop(plant, HIGS(1, 2), pre=2.0)
+    true = np.abs(dense.seen_by_element(k * 1.0) - model.seen_by_element(k * 1.0)) / np.abs(model.seen_by_element(k))
+    assert np.max(true) <= bound * (1 + 0.05)  # the note rounds the bound to two digits

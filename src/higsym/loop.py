@@ -850,8 +850,9 @@ class Loop:
         ``samples=None`` (the default here) takes the harmonics the data cover
         (:func:`_measured_samples`: at most 2048, as for models, and ``samples/2`` harmonics of the
         highest ``omega`` inside the data), ``n_max`` clipped to ``samples/4`` with it; each frequency's
-        ``notes`` entry names the highest harmonic covered and the estimated share of the rest
-        (:func:`_uncovered_share`), and a :class:`HarmonicsNotCovered` warning says so once when fewer
+        ``notes`` entry names the highest harmonic covered, the estimated share of the rest
+        (:func:`_uncovered_share`) and the interpolation's bound on ``G`` at the harmonics (or where
+        the data do not resolve it), and a :class:`HarmonicsNotCovered` warning says so once when fewer
         than 2048 samples were taken.
         """
         _params.check_choice("symmetry", symmetry, ("auto", "half-wave", "none"))
@@ -886,7 +887,8 @@ class Loop:
             notes[float(x)] = (f"harmonics up to k = {samples // 2} of omega (k*omega <= {samples // 2 * x:.6g} rad/s; "
                                f"the data reach {top:.6g} rad/s) in the balance; the harmonics above n = "
                                f"{samples // 4} hold an estimated {share:.2g} of the error's RMS (the top octave's "
-                               "share: it bounds the rest if |S_n| falls at least as 1/n beyond)")
+                               "share: it bounds the rest if |S_n| falls at least as 1/n beyond); "
+                               + _harmonics_bound(self, float(x), samples))
             rows.append((found.hosidf("e", ns), found.hosidf("y", ns), found.hosidf("u", ns), pred, found.iterations,
                          1 + len(found.alternatives)))
         cols = list(zip(*rows))
@@ -1192,6 +1194,20 @@ def _measured_samples(loop: Loop, omega: float, samples) -> tuple[int, bool, flo
                          f"{fits} (a multiple of 4 with samples/2*omega inside the data) or samples=None (chosen "
                          f"from the data)" + ("" if fits >= 64 else f", or omega <= {top / 32:.6g} rad/s"))
     return samples, False, top
+
+
+def _harmonics_bound(loop: Loop, omega: float, samples: int) -> str:
+    """The interpolation's bound on ``G`` at the balance's harmonics, in words (where the data do not resolve it)."""
+    k = np.arange(1, samples // 2 + 1)
+    bound = loop.interpolation_error(omega, k)["G"]
+    if np.all(np.isfinite(bound)):
+        return f"the interpolation's bound on G at those harmonics: at most {float(np.max(bound)):.2g} (relative)"
+    unbounded = k[~np.isfinite(bound)] * omega
+    near = [x for x in (coarse_near(getattr(loop, name), name) for name in loop.measured if name != "element")
+            if x is not None]
+    where = f"near {near[0]:.6g} rad/s" if near else f"at {unbounded[0]:.6g} rad/s"
+    return (f"the data do not resolve G {where} ({unbounded.size} harmonics from {unbounded[0]:.6g} to "
+            f"{unbounded[-1]:.6g} rad/s have no bound on the interpolation): the orbit rests on the spline there")
 
 
 def _uncovered_share(found, samples: int) -> float:
