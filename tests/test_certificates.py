@@ -237,7 +237,7 @@ def test_certify_a_measured_loop_gives_the_circle_verdict_from_data_and_the_lmi_
 
 
 def test_certify_a_coarse_measured_loop_names_the_frequency():
-    w0 = 10**0.6
+    w0 = 10**0.7
     plant = w0**2 / ((s + 1) * (s**2 + 0.1 * w0 * s + w0**2))  # damping 0.05, between 5-per-decade samples
     w = np.logspace(-2, 3, 26)
     c = certify(Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1.0, 0.2)), lmi=False)

@@ -228,7 +228,7 @@ def test_what_a_measured_sweep_cannot_do_is_refused():
 
 # --- coarse data: the bound and the decisions on it (issue 31) ---------------------------------------
 
-W0 = 10**0.6  # a resonance between the samples 10**(j/5) of 5 points per decade
+W0 = 10**0.7  # a resonance midway between the samples 10**(j/5) of 5 points per decade (on the 50-per-decade grid)
 
 
 def coarse_plant(zeta=0.05):

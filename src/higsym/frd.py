@@ -265,7 +265,10 @@ def interpolate(part, omega: Any, name: str = "part") -> Interpolated:
 
 
 def coarse_near(part, name: str = "part") -> float | None:
-    """The data frequency (rad/s) with the largest bend among those the data do not resolve, or None.
+    """Where the data resolve the response least (rad/s), or None where they resolve it everywhere.
+
+    The geometric midpoint of the interval, next to the sample with the largest bend, across which
+    ``ln G`` changes most: a resonance between two samples is named at their midpoint.
 
     Examples
     --------
@@ -273,14 +276,17 @@ def coarse_near(part, name: str = "part") -> float | None:
     >>> w = np.logspace(0, 2, 11)
     >>> coarse_near(ct.frd(1 / (1j * w + 1), w)) is None
     True
-    >>> round(coarse_near(ct.frd(1 / ((1j * w) ** 2 + 0.14j * w + 49.0), w)), 3)   # the resonance at 7 rad/s
-    6.31
+    >>> round(coarse_near(ct.frd(1 / ((1j * w) ** 2 + 0.14j * w + 49.0), w)), 2)   # 7 rad/s: between 6.31 and 10
+    7.94
     """
     w, G = check_frd(part, name)
     _, resolved, bend = curvature_bounds(w, G)
     if resolved.all():
         return None
-    return float(w[int(np.argmax(bend))])
+    j = int(np.argmax(bend))
+    step = np.abs(np.diff(_log_data(w, G)[1]))
+    i = j - 1 if j == w.size - 1 or (j > 0 and step[j - 1] >= step[j]) else j
+    return float(math.sqrt(w[i] * w[i + 1]))
 
 
 class ModelNeeded(ValueError):
