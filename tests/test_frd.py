@@ -8,15 +8,16 @@ model).
 
 import inspect
 import math
+import re
 
 import control as ct
 import numpy as np
 import pytest
 
 from higsym import HIGS
-from higsym.frd import check_frd, interpolate, winding_number
+from higsym.frd import check_frd, coarse_near, curvature_bounds, interpolate, winding_number
 from higsym.linear import evaluate, evaluate_with_error
-from higsym.loop import Loop, circle_criterion, pid_loop
+from higsym.loop import HarmonicsNotCovered, Loop, circle_criterion, pid_loop
 from higsym.orbit import periodic_orbit
 
 s = ct.tf("s")
@@ -80,7 +81,8 @@ def test_evaluate_takes_frd_parts_and_models_alike():
         x = 1j * np.array([3.0, 777.7, 12345.6])
         got, err = evaluate_with_error(measured(name, w), x)
         assert np.allclose(got, exact(name, x.imag), rtol=1e-6)
-        assert np.all(err < 1e-5 * np.abs(got))
+        # the bound holds and, on 333 points per decade, says the value is good to 1e-4
+        assert np.all(np.abs(got - exact(name, x.imag)) <= err) and np.all(err < 1e-4 * np.abs(got))
     assert np.array_equal(evaluate_with_error(MODELS["mass"], 1j * np.ones(2))[1], np.zeros(2))
 
 
@@ -222,3 +224,124 @@ def test_what_a_measured_sweep_cannot_do_is_refused():
             data.closed_loop_hosidf([1.0], n_max=3, samples=64, symmetry="none")
         with pytest.raises(ValueError, match="plant is measured data .* stability .* needs a model"):
             data.closed_loop_hosidf([1.0], n_max=3, samples=64, stability=True)
+
+
+# --- coarse data: the bound and the decisions on it (issue 31) ---------------------------------------
+
+W0 = 10**0.7  # a resonance midway between the samples 10**(j/5) of 5 points per decade (on the 50-per-decade grid)
+
+
+def coarse_plant(zeta=0.05):
+    return W0**2 / ((s + 1) * (s**2 + 2 * zeta * W0 * s + W0**2))
+
+
+def per_decade(points):
+    return np.logspace(-2, 3, 5 * points + 1)
+
+
+@pytest.mark.parametrize("points", [5, 50])
+def test_interpolation_bound_holds_at_every_harmonic_on_coarse_grids(points):
+    """True error <= stated at 128 harmonics of three base frequencies; the bound is inf (unresolved) only near
+    the resonance, and at 5 points per decade it is inf there."""
+    plant = coarse_plant()
+    w = per_decade(points)
+    loop = Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1.0, 1.0), pre=2.0)
+    model = Loop(plant, HIGS(1.0, 1.0), pre=2.0)
+    flagged = []
+    for omega in (0.05, 0.1234, 1.0):
+        k = np.arange(1, 129)
+        k = k[k * omega <= w[-1]]
+        stated = loop.interpolation_error(omega, k)["G"]
+        true = np.abs(loop.seen_by_element(k * omega) - model.seen_by_element(k * omega))
+        true = true / np.abs(model.seen_by_element(k * omega))
+        assert np.all(true <= stated)
+        flagged.extend((k * omega)[~np.isfinite(stated)])
+    flagged = np.array(flagged)
+    if points == 5:
+        assert flagged.size and np.all((flagged > W0 / 10) & (flagged < W0 * 10))
+        assert np.any(np.abs(np.log(flagged / W0)) < 0.2)
+    else:
+        assert flagged.size == 0
+
+
+def test_a_phase_jump_between_samples_is_unresolved():
+    """Damping 0.01 at 50 points per decade: the phase falls by most of 180 degrees within about one interval."""
+    w = per_decade(50)
+    K, resolved, bend = curvature_bounds(w, np.squeeze(coarse_plant(0.01)(1j * w)))
+    lo, hi = w[:-1][~resolved], w[1:][~resolved]  # the unresolved intervals: within the stencils around W0
+    spacing = math.log(10) / 50
+    assert lo.size and np.all(np.log(lo / W0) > -3.01 * spacing) and np.all(np.log(hi / W0) < 3.01 * spacing)
+    assert np.max(bend) > 1 and np.all(np.isfinite(K))
+    assert coarse_near(ct.frd(np.squeeze(coarse_plant(0.01)(1j * w)), w)) == pytest.approx(W0, rel=0.05)
+
+
+@pytest.mark.parametrize("k_h", [0.2, 1.0])
+def test_circle_criterion_from_coarse_data_holds_for_the_true_plant_or_says_too_coarse(k_h):
+    """5 points per decade: not certified, too coarse near the resonance (the spline alone would read the curve
+    between the samples); 50 and 500: the margin from data is at most the model's (the worst case holds)."""
+    plant = coarse_plant()
+    reference = circle_criterion(Loop(plant, HIGS(1.0, k_h)))
+    for points in (5, 50, 500):
+        w = per_decade(points)
+        c = circle_criterion(Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1.0, k_h)))
+        if points == 5:
+            assert not c.certified and c.margin == -math.inf
+            assert abs(math.log(c.too_coarse_near / W0)) < math.log(10) / 5
+            assert str(c).startswith(f"not certified: the data are too coarse near omega = {c.too_coarse_near:.4g}")
+        else:
+            assert c.too_coarse_near is None and c.margin <= reference.margin
+            assert not c.certified or reference.certified
+    # the model's own check: certified at k_h = 0.2, not at 1 (a margin computed by python-control's evaluation)
+    G = np.squeeze(plant(1j * np.logspace(-2, 3, 200001)))
+    assert reference.certified == bool(1 + k_h * np.min(G.real) > 0)
+
+
+# --- the harmonics the data cover (issue 31) -----------------------------------------------------------
+
+def type1_measured(top):
+    plant = 1 / (s * (s + 1))
+    w = np.logspace(-2, math.log10(top), 1000)
+    return Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1, 2), pre=2.0), Loop(plant, HIGS(1, 2), pre=2.0)
+
+
+@pytest.mark.parametrize("omega", [1.0, 10.0])
+def test_measured_closed_loop_default_takes_the_harmonics_the_data_cover(omega):
+    """Data to 1000 rad/s: the default balance takes samples/2 <= 1000/omega and agrees with the model's balance
+    at 2048 samples; it warns (naming the highest covered harmonic) and notes the rest's estimated share."""
+    data, model = type1_measured(1000.0)
+    with pytest.warns(HarmonicsNotCovered, match=r"harmonics up to k = (\d+) \(the highest covered\)"):
+        a = data.closed_loop_hosidf([omega], progress=False)
+    assert a.samples // 2 * omega <= 1000.0 < (a.samples // 2 + 2) * omega and not a.failures
+    assert a.n[-1] <= a.samples // 4
+    b = model.closed_loop_hosidf([omega], n_max=int(a.n[-1]), samples=2048, progress=False, symmetry="half-wave")
+    share = float(re.search(r"hold an estimated (\S+) of the error", a.notes[omega]).group(1))
+    # what the model's finer balance adds is within the estimated share of the harmonics left out (plus the solver)
+    assert np.max(np.abs(a.S - b.S)) / abs(b.S[0, 0]) <= max(share, 1e-9)
+    assert f"harmonics up to k = {a.samples // 2} of omega" in a.notes[omega]
+
+
+def test_measured_closed_loop_refusal_names_the_samples_that_answer():
+    data, _ = type1_measured(1000.0)
+    with pytest.raises(ValueError, match=r"samples = 2048 needs .* 1024 rad/s, beyond the data .* use samples <= 2000"):
+        data.closed_loop_hosidf([1.0], samples=2048, progress=False)
+    with pytest.raises(ValueError, match=r"harmonic 25 of omega = 40 rad/s.* ask for omega <= 31.25 rad/s"):
+        data.closed_loop_hosidf([40.0], progress=False)
+
+
+def test_measured_closed_loop_notes_where_the_data_do_not_resolve_the_harmonics():
+    """The coarse resonance plant: the orbit is found from the spline, and the note says the data do not resolve G
+    near the resonance; on dense data the note gives the bound, and it holds against the model's G."""
+    plant = coarse_plant()
+    w = per_decade(5)
+    r = Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1, 2), pre=2.0).closed_loop_hosidf(
+        [1.0], n_max=5, samples=256, progress=False)
+    where = float(re.search(r"do not resolve G near (\S+) rad/s", r.notes[1.0]).group(1))
+    assert abs(math.log(where / W0)) < math.log(10) / 5
+    w = per_decade(500)
+    dense = Loop(ct.frd(np.squeeze(plant(1j * w)), w), HIGS(1, 2), pre=2.0)
+    r = dense.closed_loop_hosidf([1.0], n_max=5, samples=256, progress=False)
+    bound = float(re.search(r"bound on G at those harmonics: at most (\S+) \(relative\)", r.notes[1.0]).group(1))
+    k = np.arange(1, 129)
+    model = Loop(plant, HIGS(1, 2), pre=2.0)
+    true = np.abs(dense.seen_by_element(k * 1.0) - model.seen_by_element(k * 1.0)) / np.abs(model.seen_by_element(k))
+    assert np.max(true) <= bound * (1 + 0.05)  # the note rounds the bound to two digits

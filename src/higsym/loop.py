@@ -58,7 +58,7 @@ from . import _params, orbit
 from ._plotting import new_axes
 from .architectures import GeneralizedHIGS
 from .element import check_element
-from .frd import ModelNeeded, check_frd, is_frd, refuse_time_domain, winding_number
+from .frd import ModelNeeded, check_frd, coarse_near, is_frd, refuse_time_domain, winding_number
 from .linear import LinearElement, as_state_space, control, describe, evaluate, evaluate_with_error, is_linear_part
 from .response import frequency_response
 from .timedomain.blocks import LoopFeed, feedback
@@ -765,13 +765,17 @@ class Loop:
         return pre * P * post / (1 + pre * P * par)
 
     def interpolation_error(self, omega: float, n: Any = (1, 3, 5)) -> dict:
-        """The interpolation's error estimate at the harmonics ``n*omega`` (measured parts; 0 for models).
+        """The interpolation's error bound at the harmonics ``n*omega`` (measured parts; 0 for models).
 
-        For each part, the relative error estimate of its value at ``n*omega``
-        (:func:`higsym.frd.interpolate`: cubic against linear interpolation in ``log(omega)``,
-        0 on the data's frequencies); ``"G"``: their first-order effect on the loop seen by the
-        element, ``G = pre*P*post/(1 + pre*P*parallel)``, which is what the harmonic balance takes
-        at each harmonic. Returns ``{"n": n, "plant": ..., "pre": ..., "post": ..., "parallel": ..., "G": ...}``.
+        For each part, the bound on the relative error of its value at ``n*omega``
+        (:func:`higsym.frd.interpolate`: it holds where the curvature of ``ln G`` in ``ln(omega)``
+        between adjacent samples is at most :data:`higsym.frd.CURVATURE_SAFETY` times the data's own
+        around them, 0 on the data's frequencies, ``inf`` where the data do not resolve the response:
+        a resonance or a phase jump between samples); ``"G"``: the bound these give on the relative
+        error of the loop seen by the element, ``G = pre*P*post/(1 + pre*P*parallel)`` (carried through
+        the products and the feedback exactly, not to first order), which is what the harmonic balance
+        takes at each harmonic. Returns ``{"n": n, "plant": ..., "pre": ..., "post": ..., "parallel": ...,
+        "G": ...}``.
 
         Examples
         --------
@@ -786,16 +790,11 @@ class Loop:
         ns = np.atleast_1d(np.asarray(_params.check_harmonic(n), dtype=int))
         s = 1j * ns * w
         out = {"n": ns}
-        values = {}
         for k in ("plant", "pre", "post", "parallel"):
             value, error = evaluate_with_error(getattr(self, k), s, k)
-            values[k] = value
-            with np.errstate(divide="ignore", invalid="ignore"):
-                out[k] = np.where(error > 0, error / np.abs(value), 0.0)
-        inner = values["pre"] * values["plant"] * values["parallel"]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            feedback = np.where(inner != 0, np.abs(inner / (1 + inner)), 0.0)
-        out["G"] = out["pre"] + out["plant"] + out["post"] + feedback * (out["pre"] + out["plant"] + out["parallel"])
+            out[k] = _relative(value, error)
+        G, bound = _seen_with_error(self, ns * w)
+        out["G"] = _relative(G, bound)
         return out
 
     def linear_system_seen_by_element(self):
@@ -842,11 +841,20 @@ class Loop:
             return self._measured_closed_loop_hosidf(omega, n_max, source, **options)
         return orbit.closed_loop_hosidf(self, omega, n_max, source, **options)
 
-    def _measured_closed_loop_hosidf(self, omega, n_max=101, source="r", amplitude=1.0, samples=2048,
+    def _measured_closed_loop_hosidf(self, omega, n_max=101, source="r", amplitude=1.0, samples=None,
                                      variant="paper", starts=("df", "gain", "integrator"), base="incremental",
                                      executor="serial", progress=None, chunk=5, all_starts=False, symmetry="auto",
                                      stability=False):
-        """:meth:`closed_loop_hosidf` for a loop with measured parts: serial, half-wave symmetric orbits."""
+        """:meth:`closed_loop_hosidf` for a loop with measured parts: serial, half-wave symmetric orbits.
+
+        ``samples=None`` (the default here) takes the harmonics the data cover
+        (:func:`_measured_samples`: at most 2048, as for models, and ``samples/2`` harmonics of the
+        highest ``omega`` inside the data), ``n_max`` clipped to ``samples/4`` with it; each frequency's
+        ``notes`` entry names the highest harmonic covered, the estimated share of the rest
+        (:func:`_uncovered_share`) and the interpolation's bound on ``G`` at the harmonics (or where
+        the data do not resolve it), and a :class:`HarmonicsNotCovered` warning says so once when fewer
+        than 2048 samples were taken.
+        """
         _params.check_choice("symmetry", symmetry, ("auto", "half-wave", "none"))
         if symmetry == "none":
             raise ValueError("symmetry='none' needs the loop's parts at s -> 0 (the mean's balance); measured parts "
@@ -856,9 +864,12 @@ class Loop:
         w = np.atleast_1d(np.asarray(_params.check_positive("omega", omega), dtype=float)).ravel()
         if w.size == 0:
             raise ValueError("omega must hold at least one frequency (it is empty)")
-        samples = _params.check_integer("samples", samples, 64, multiple_of=4)
+        samples, auto, top = _measured_samples(self, float(np.max(w)), samples)
+        if auto and isinstance(n_max, (int, np.integer)) and not isinstance(n_max, bool) and n_max > samples // 4:
+            n_max = samples // 4  # the highest harmonic a balance with these samples reports
         _params.check_integer("n_max", n_max, 1, samples // 4)
         ns = np.arange(1, int(n_max) + 1, 2)
+        notes = {}
         keys = dict(source=source, amplitude=amplitude, samples=samples, variant=variant)
         rows, previous, failures = [], None, {}
         for x in w:
@@ -872,6 +883,12 @@ class Loop:
                 failures[float(x)], previous = str(exc), None
                 continue
             previous = found
+            share = _uncovered_share(found, samples)
+            notes[float(x)] = (f"harmonics up to k = {samples // 2} of omega (k*omega <= {samples // 2 * x:.6g} rad/s; "
+                               f"the data reach {top:.6g} rad/s) in the balance; the harmonics above n = "
+                               f"{samples // 4} hold an estimated {share:.2g} of the error's RMS (the top octave's "
+                               "share: it bounds the rest if |S_n| falls at least as 1/n beyond); "
+                               + _harmonics_bound(self, float(x), samples))
             rows.append((found.hosidf("e", ns), found.hosidf("y", ns), found.hosidf("u", ns), pred, found.iterations,
                          1 + len(found.alternatives)))
         cols = list(zip(*rows))
@@ -881,7 +898,8 @@ class Loop:
                                       e_df=np.stack([p["e"] for p in cols[3]], axis=1),
                                       y_df=np.stack([p["y"] for p in cols[3]], axis=1),
                                       u_df=np.stack([p["u"] for p in cols[3]], axis=1),
-                                      iterations=np.array(cols[4]), orbits_found=np.array(cols[5]), failures=failures)
+                                      iterations=np.array(cols[4]), orbits_found=np.array(cols[5]), failures=failures,
+                                      notes=notes)
 
     # -- time domain ----------------------------------------------------------------------------
 
@@ -1147,6 +1165,82 @@ class Loop:
                              **options)
 
 
+
+class HarmonicsNotCovered(UserWarning):
+    """A measured loop's harmonic balance took fewer harmonics than the default, the data ending below them.
+
+    Examples
+    --------
+    >>> issubclass(HarmonicsNotCovered, UserWarning)
+    True
+    """
+
+
+#: the model's default number of samples per period in the harmonic balance
+DEFAULT_SAMPLES = 2048
+
+
+def _measured_samples(loop: Loop, omega: float, samples) -> tuple[int, bool, float]:
+    """``(samples, chosen, top)``: the harmonic balance's samples per period for the measured loop at ``omega``.
+
+    The balance needs every part at ``k*omega`` for ``k = 1 .. samples/2``; ``top`` is the highest
+    frequency every measured part covers. ``samples=None`` takes the largest multiple of 4 up to
+    :data:`DEFAULT_SAMPLES` with ``samples/2*omega <= top`` (``chosen`` True); a given ``samples`` is
+    checked against ``top``, and either is refused below 64 with the options that answer.
+    """
+    tops = [float(np.asarray(getattr(loop, k).omega, dtype=float)[-1]) for k in loop.measured if k != "element"]
+    if "element" in loop.measured:
+        tops.append(float(np.asarray(loop.linear_element.omega, dtype=float)[-1]))
+    top = min(tops)
+    covered = int(math.floor(top / omega * (1 + 1e-12)))  # the harmonics k*omega inside the data
+    fits = min(DEFAULT_SAMPLES, 4 * (covered // 2))
+    if samples is None:
+        if fits < 64:
+            raise ValueError(f"the data reach {top:.6g} rad/s, harmonic {covered} of omega = {omega:.6g} rad/s; the "
+                             f"harmonic balance needs harmonics up to at least 32 (samples >= 64): ask for omega <= "
+                             f"{top / 32:.6g} rad/s, or extend the data")
+        if fits < DEFAULT_SAMPLES:
+            warnings.warn(f"the data reach {top:.6g} rad/s: the harmonic balance at omega = {omega:.6g} rad/s takes "
+                          f"samples = {fits}, harmonics up to k = {fits // 2} (the highest covered), instead of "
+                          f"{DEFAULT_SAMPLES}; the rest's estimated share is in the result's notes",
+                          HarmonicsNotCovered, stacklevel=4)
+        return fits, True, top
+    samples = _params.check_integer("samples", samples, 64, multiple_of=4)
+    if samples // 2 > covered:
+        raise ValueError(f"samples = {samples} needs the parts at k*omega up to {samples // 2}*omega = "
+                         f"{samples // 2 * omega:.6g} rad/s, beyond the data (to {top:.6g} rad/s); use samples <= "
+                         f"{fits} (a multiple of 4 with samples/2*omega inside the data) or samples=None (chosen "
+                         f"from the data)" + ("" if fits >= 64 else f", or omega <= {top / 32:.6g} rad/s"))
+    return samples, False, top
+
+
+def _harmonics_bound(loop: Loop, omega: float, samples: int) -> str:
+    """The interpolation's bound on ``G`` at the balance's harmonics, in words (where the data do not resolve it)."""
+    k = np.arange(1, samples // 2 + 1)
+    bound = loop.interpolation_error(omega, k)["G"]
+    if np.all(np.isfinite(bound)):
+        return f"the interpolation's bound on G at those harmonics: at most {float(np.max(bound)):.2g} (relative)"
+    unbounded = k[~np.isfinite(bound)] * omega
+    near = [x for x in (coarse_near(getattr(loop, name), name) for name in loop.measured if name != "element")
+            if x is not None]
+    where = f"near {near[0]:.6g} rad/s" if near else f"at {unbounded[0]:.6g} rad/s"
+    return (f"the data do not resolve G {where} ({unbounded.size} harmonics from {unbounded[0]:.6g} to "
+            f"{unbounded[-1]:.6g} rad/s have no bound on the interpolation): the orbit rests on the spline there")
+
+
+def _uncovered_share(found, samples: int) -> float:
+    """The estimated share of the error's RMS above harmonic ``samples/4``: the top octave's.
+
+    ``sqrt(sum |S_n|^2)`` over the odd ``n`` in ``(samples/8, samples/4]`` over that over all odd
+    ``n <= samples/4``; if ``|S_n|`` falls at least as ``1/n`` beyond, the harmonics above
+    ``samples/4`` (those the data do not cover among them) hold at most that.
+    """
+    n = np.arange(1, samples // 4 + 1, 2)
+    S = np.abs(found.hosidf("e", n))
+    total = float(np.sqrt(np.sum(S**2)))
+    return float(np.sqrt(np.sum(S[n > samples // 8] ** 2))) / total if total > 0 else 0.0
+
+
 # --- stability -----------------------------------------------------------------------------------
 
 @dataclass
@@ -1157,10 +1251,18 @@ class CircleCriterion:
     ``Re(1 + k*G(j*omega)) > 0`` for every ``omega``; ``margin`` is the minimum of that real
     part (over the grid and ``omega`` to 0 and infinity), at ``worst_omega``. For an infinite
     sector (``k = inf``, e.g. a reset integrator: ``e*u >= 0``) the limit of that condition,
-    ``Re(1/k + G) > 0``, is taken in the form ``Re(1/G(j*omega)) > 0`` with a margin, i.e.
-    ``Re G >= margin*|G|**2``: ``G`` output strictly passive, which with ``e*u >= 0`` gives
-    stability; ``margin`` is the minimum of ``Re(1/G)`` (a ``G`` of relative degree 2 or more
-    sends it to ``-inf``).
+    ``Re(1/k + G) > 0``, i.e. ``Re G >= 0``, is taken in the form ``Re(1/G(j*omega)) > 0`` with a
+    margin, i.e. ``Re G >= margin*|G|**2``: ``G`` output strictly passive, which with ``e*u >= 0``
+    gives stability; ``margin`` is the minimum of ``Re(1/G)``. A ``G`` of relative degree 2 or more
+    sends ``Re(1/G)`` to ``-inf`` as ``omega -> inf`` (its phase passes -90 degrees, no passivity):
+    that is never certified, and ``margin`` is then ``Re(1/G)`` at the frequency where ``Re G`` is
+    most negative (``worst_omega``, finite: where the curve is deepest in the forbidden half-plane
+    ``Re <= 0``), with the reason in ``note``.
+
+    From measured parts (FRD) every value of the criterion is the worst case over the plants within
+    the interpolation's error bound (``G_error``, :func:`higsym.frd.interpolate`), on the data's
+    frequencies and between them; where the data do not resolve the response the answer is not
+    certified, ``too_coarse_near`` names the frequency and ``note`` says so.
 
     Examples
     --------
@@ -1182,6 +1284,21 @@ class CircleCriterion:
     worst_G: complex = field(default=complex(math.nan, math.nan), repr=False)
     #: where ``stable_linear_part`` comes from: the model's poles, the user's statement, or the data's Nyquist curve
     stability_from: str = "the poles of the model"
+    #: what the verdict rests on beyond the margin, in words ("" when nothing): an unbounded criterion, coarse data
+    note: str = ""
+    #: measured parts: the data frequency (rad/s) near which the data do not resolve the response, else None
+    too_coarse_near: float | None = None
+    #: measured parts: the bound on ``|G - G_true|`` at ``omega`` (0 on the data's frequencies), else None
+    G_error: np.ndarray | None = field(default=None, repr=False)
+
+    def __str__(self) -> str:
+        if self.too_coarse_near is not None:
+            return f"not certified: {self.note}"
+        verdict = "certified" if self.certified else "not certified"
+        text = f"{verdict}: margin {self.margin:.4g} at omega = {self.worst_omega:.4g} rad/s"
+        if not self.stable_linear_part:
+            text += "; the linear part seen by the core is unstable"
+        return text + (f"; {self.note}" if self.note else "")
 
     def decisive_point(self) -> tuple[float, complex]:
         """``(omega, G(j*omega))``: the point of the curve that decides the verdict, to be shown.
@@ -1206,8 +1323,7 @@ class CircleCriterion:
         near = math.isfinite(abs(self.worst_G)) and abs(self.worst_G) <= 10 * self._scale()
         if interior or near or not finite.any():
             return self.worst_omega, self.worst_G
-        with np.errstate(divide="ignore", invalid="ignore"):
-            value = np.real(1 / G) if not math.isfinite(self.k) else 1 + self.k * np.real(G)
+        value = _criterion(G, self.k)
         close = finite & (value <= self.margin + 0.05 * max(1.0, abs(self.margin)))
         if not close.any():
             return self.worst_omega, self.worst_G
@@ -1307,8 +1423,13 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
     low end, and no encirclement of the origin by ``1 + pre*P*parallel`` on the data's Nyquist
     curve).
     ``result.stability_from`` says which. For measured parts the grid is the data's (the
-    frequencies common to all measured parts, or ``omega`` inside them) and the margin is over
-    it only (no refinement between points, no ends beyond the data).
+    frequencies common to all measured parts) with :data:`BETWEEN` points between each adjacent
+    pair, or ``omega`` inside them, and every value of the criterion is the worst case over the
+    plants within the interpolation's error bound (:func:`higsym.frd.interpolate`: it holds under
+    a stated assumption on the curvature between samples, and is ``inf`` where the data do not
+    resolve the response). The verdict then holds for every such plant, or is "not certified: the
+    data are too coarse near omega = ..." (``result.too_coarse_near``). Beyond the data's range
+    nothing is checked (``result.note`` says so).
 
     Raises
     ------
@@ -1345,10 +1466,7 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
         return G * sector.after(x) if sector.after is not None else G
 
     def value(G):  # what must stay positive: Re(1 + k*G), or Re(1/G) for an infinite sector
-        if infinite:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                return np.real(1 / G)
-        return 1 + k * np.real(G)
+        return _criterion(G, k)
 
     poles = Gs.poles()
     source = "the poles of the model"
@@ -1365,14 +1483,22 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
                                np.log10(w[i + 1])), method="bounded", options={"xatol": 1e-12})
         if best.fun < margin:
             margin, worst = float(best.fun), float(10.0**best.x)
-    if infinite:  # the ends: Re(1/G) far above the grid (a relative degree above 1 sends it to -inf)
-        ends = [(float(value(seen(1e3 * float(w[-1])))[0]), math.inf)]
+    note = ""
+    if infinite:  # the end: Re(1/G) far above the grid, finite for a relative degree of 0 or 1
+        top = 1e3 * float(w[-1])
+        far, farther = (float(value(seen(x))[0]) for x in (top, 10 * top))
+        if farther < 0 and farther <= 10 * far:  # grows without bound (a relative degree of 2 or more)
+            margin, worst, note = _unbounded_passivity(lambda x: seen(x), w, omega is None)
+            ends = []
+        else:
+            ends = [(far, math.inf)]
     else:
         ends = [(1 + k * float(np.real(np.asarray(Gs.D).ravel()[0])), math.inf)]
     if stable:  # G(0) is finite only then
         at_zero = complex(np.asarray(Gs(0.0)).ravel()[0]) * (complex(sector.after(np.array([0.0]))[0])
                                                                 if sector.after is not None else 1)
-        ends.append((float(value(np.array([at_zero]))[0]), 0.0))
+        if not note:
+            ends.append((float(value(np.array([at_zero]))[0]), 0.0))
     for end_value, at in ends:
         if end_value < margin:
             margin, worst = end_value, at
@@ -1383,8 +1509,42 @@ def circle_criterion(loop: Loop, omega=None, stable: bool | None = None) -> Circ
     else:
         worst_G = complex(seen(worst)[0])
     # strictly positive beyond round-off: a margin of 0 (the Nyquist curve touching -1/k) is not certified
-    return CircleCriterion(certified=stable and margin > 1e-9, stable_linear_part=stable, margin=margin,
-                           worst_omega=worst, k=k, omega=w, G=G, worst_G=worst_G, stability_from=source)
+    return CircleCriterion(certified=stable and margin > 1e-9 and not note, stable_linear_part=stable, margin=margin,
+                           worst_omega=worst, k=k, omega=w, G=G, worst_G=worst_G, stability_from=source, note=note)
+
+
+def _criterion(G: np.ndarray, k: float) -> np.ndarray:
+    """What the circle criterion needs positive at each frequency: ``1 + k*Re G``, or ``Re(1/G)`` for ``k = inf``."""
+    G = np.asarray(G, dtype=complex)
+    if math.isfinite(k):
+        return 1 + k * np.real(G)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.real(1 / G)
+
+
+def _unbounded_passivity(seen, w: np.ndarray, refine: bool) -> tuple[float, float, str]:
+    """``(margin, worst_omega, note)`` for ``k = inf`` when ``Re(1/G) -> -inf`` (relative degree 2 or more).
+
+    The margin is ``Re(1/G)`` where ``Re G`` is most negative on the grid (refined between its neighbours):
+    the point deepest in the forbidden half-plane ``Re <= 0``, a finite frequency.
+    """
+    G = np.asarray(seen(w), dtype=complex)
+    re = np.real(G)
+    i = int(np.argmin(re))
+    worst = float(w[i])
+    if refine and 0 < i < w.size - 1:
+        best = minimize_scalar(lambda lw: float(np.real(seen(10.0**lw))[0]), bounds=(np.log10(w[i - 1]),
+                               np.log10(w[i + 1])), method="bounded", options={"xatol": 1e-12})
+        if best.fun < re[i]:
+            worst = float(10.0**best.x)
+    Gw = complex(np.asarray(seen(worst)).ravel()[0])
+    note = (f"Re(1/G) -> -inf as omega -> inf (G has relative degree 2 or more: not output strictly passive), so the "
+            f"infinite sector is never certified; Re G is most negative, {Gw.real:.4g}, at omega = {worst:.4g} rad/s "
+            f"(the finite sector [0, k] is certified by the circle criterion at most for k < {-1 / Gw.real:.4g})"
+            if Gw.real < 0 else
+            "Re(1/G) -> -inf as omega -> inf (G has relative degree 2 or more: not output strictly passive), so the "
+            "infinite sector is never certified")
+    return float(_criterion(np.array([Gw]), math.inf)[0]), worst, note
 
 
 def _measured_grid(loop: Loop) -> np.ndarray:
@@ -1441,25 +1601,127 @@ def _measured_stability(loop: Loop, w: np.ndarray) -> tuple[bool, str]:
                         "(the measured parts assumed free of poles in the closed right half-plane)")
 
 
-def _measured_circle_criterion(loop: Loop, sector, omega, stable) -> CircleCriterion:
-    """:func:`circle_criterion` on the data's frequencies (a loop with measured parts)."""
-    w = _measured_grid(loop) if omega is None else np.asarray(_params.check_positive("omega", omega), float).ravel()
-    G = loop.seen_by_element(w)
-    if sector.parallel is not None:  # the branch beside the core, closed around G
-        G = G / (1 + G * evaluate(sector.parallel, 1j * w, "sector.parallel"))
-    if sector.after is not None:
-        G = G * sector.after(w)
-    k = float(sector.upper)
+#: points placed between adjacent data frequencies (geometrically) where a criterion from data is evaluated
+BETWEEN = 8
+
+
+def _relative(value: np.ndarray, error: np.ndarray) -> np.ndarray:
+    """``error/|value|``, 0 where there is no error (a part that is 0, e.g. no parallel branch)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        value = np.real(1 / G) if not math.isfinite(k) else 1 + k * np.real(G)
-    i = int(np.argmin(value))
+        return np.where(error > 0, error / np.abs(value), 0.0)
+
+
+def _product_error(*relative: np.ndarray) -> np.ndarray:
+    """The relative error bound of a product from those of its factors: ``prod(1 + r) - 1``."""
+    out = np.ones_like(relative[0])
+    for r in relative:
+        out = out * (1 + r)
+    return out - 1
+
+
+def _feedback_error(inner: np.ndarray, r_inner: np.ndarray) -> np.ndarray:
+    """The relative error bound of ``1/(1 + inner)`` when ``inner`` has the relative error bound ``r_inner``.
+
+    ``|d(1 + inner)| <= |inner|*r_inner``; ``1/(1 + inner)`` then moves by at most that over
+    ``|1 + inner| - |inner|*r_inner`` relative to itself (``inf`` when the bound reaches 0).
+    """
+    with np.errstate(invalid="ignore"):  # no inner loop (0) has no error, whatever its factors' bounds
+        shift = np.where(inner == 0, 0.0, np.abs(inner) * r_inner)
+    room = np.abs(1 + inner) - shift
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(shift == 0, 0.0, np.where(room > 0, shift / room, math.inf))
+
+
+def _seen_with_error(loop: Loop, w: np.ndarray, sector=None) -> tuple[np.ndarray, np.ndarray]:
+    """``(G, bound)``: the loop seen by the element (or by the sector's core) at ``w`` and a bound on its error.
+
+    Each measured part's interpolation error bound (:func:`higsym.frd.interpolate`; ``inf`` where
+    the data do not resolve it) is carried through ``G = pre*P*post/(1 + pre*P*parallel)`` (and the
+    sector's ``parallel`` closed around it, its ``after`` behind it, both models) exactly: products
+    by ``prod(1 + r) - 1``, the feedbacks by :func:`_feedback_error`. The bound is absolute, on ``|G|``.
+    """
+    s = 1j * w
+    values, rel = {}, {}
+    for k in ("plant", "pre", "post", "parallel"):
+        value, error = evaluate_with_error(getattr(loop, k), s, k)
+        values[k], rel[k] = value, _relative(value, error)
+    inner = values["pre"] * values["plant"] * values["parallel"]
+    r_inner = _product_error(rel["pre"], rel["plant"], rel["parallel"])
+    G = values["pre"] * values["plant"] * values["post"] / (1 + inner)
+    r = _product_error(rel["pre"], rel["plant"], rel["post"], _feedback_error(inner, r_inner))
+    if sector is not None and sector.parallel is not None:  # the branch beside the core, closed around G
+        closed = G * evaluate(sector.parallel, s, "sector.parallel")
+        r = _product_error(r, _feedback_error(closed, r))
+        G = G / (1 + closed)
+    if sector is not None and sector.after is not None:
+        G = G * sector.after(w)
+    return G, np.abs(G) * r
+
+
+def _criterion_lower(G: np.ndarray, bound: np.ndarray, k: float) -> np.ndarray:
+    """The least value of :func:`_criterion` over every ``G_true`` with ``|G_true - G| <= bound``.
+
+    ``1 + k*(Re G - bound)``; for ``k = inf``, ``Re(1/G) - bound/(|G|*(|G| - bound))`` (``1/G`` moves by
+    at most that), ``-inf`` when the bound reaches the origin.
+    """
+    if math.isfinite(k):
+        return 1 + k * (np.real(G) - bound)
+    room = np.abs(G) - bound
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(room > 0, _criterion(G, k) - bound / (np.abs(G) * room), -math.inf)
+
+
+def _with_between(w: np.ndarray, between: int = BETWEEN) -> np.ndarray:
+    """``w`` with ``between`` geometric points added in each interval (the data's own points kept exactly)."""
+    if w.size < 2:
+        return w
+    t = np.arange(between + 1) / (between + 1)
+    inner = np.exp(np.log(w[:-1])[:, None] + np.diff(np.log(w))[:, None] * t[None, :]).ravel()
+    inner[::between + 1] = w[:-1]
+    return np.concatenate([inner, w[-1:]])
+
+
+def _measured_circle_criterion(loop: Loop, sector, omega, stable) -> CircleCriterion:
+    """:func:`circle_criterion` from data: worst case over the interpolation's error bound (a loop with FRD parts).
+
+    The criterion is evaluated on the data's frequencies and :data:`BETWEEN` points between each
+    adjacent pair (or on ``omega``), each value the least over every ``G`` within the error bound
+    (:func:`_seen_with_error`, :func:`_criterion_lower`). Where the data do not resolve a measured
+    part (the bound is ``inf``), the answer is not certified and names the data frequency.
+    """
+    data = _measured_grid(loop)
+    w = (_with_between(data) if omega is None
+         else np.asarray(_params.check_positive("omega", omega), float).ravel())
+    G, bound = _seen_with_error(loop, w, sector)
+    k = float(sector.upper)
+    lower = _criterion_lower(G, bound, k)
     if stable is None:
-        stable, source = _measured_stability(loop, w)
+        stable, source = _measured_stability(loop, data if omega is None else w)
     else:
         stable, source = bool(stable), "stated by the user"
-    margin = float(value[i])
+    coarse, note = None, ""
+    if not np.all(np.isfinite(bound)):
+        names = [name for name in loop.measured if name != "element"]
+        near = [x for x in (coarse_near(getattr(loop, name), name) for name in names) if x is not None]
+        j = int(np.flatnonzero(~np.isfinite(bound))[0])
+        coarse = float(near[0]) if near else float(w[j])
+        note = (f"the data are too coarse near omega = {coarse:.4g} rad/s (adjacent samples bend by "
+                f"more than higsym.frd.MAX_BEND there: a resonance or a phase jump between them), so no bound on "
+                f"the response between them holds; measure more densely there")
+    i = int(np.argmin(np.where(np.isfinite(bound), lower, math.inf))) if np.any(np.isfinite(bound)) else 0
+    margin = -math.inf if coarse is not None else float(lower[i])
+    worst = coarse if coarse is not None else float(w[i])
+    worst_G = complex(G[np.argmin(np.abs(w - worst))])
+    if coarse is None:
+        nominal = float(_criterion(G[i:i + 1], k)[0])
+        note = (f"from the data on [{data[0]:.4g}, {data[-1]:.4g}] rad/s, the worst case over the interpolation's "
+                f"error bound (largest {float(np.max(bound)):.3g}; the margin without it {nominal:.4g}); beyond "
+                f"the data's range nothing is checked")
+        if not math.isfinite(k) and margin < 0 and float(np.real(G[-1])) < 0:
+            note += "; Re G < 0 at the data's end (a relative degree of 2 or more is never certified)"
     return CircleCriterion(certified=bool(stable) and margin > 1e-9, stable_linear_part=bool(stable), margin=margin,
-                           worst_omega=float(w[i]), k=k, omega=w, G=G, worst_G=complex(G[i]), stability_from=source)
+                           worst_omega=worst, k=k, omega=w, G=G, worst_G=worst_G, stability_from=source, note=note,
+                           too_coarse_near=coarse, G_error=bound)
 
 
 def hosidf_frd(element, omega: Any, n: int = 1):
@@ -1504,3 +1766,4 @@ __all__ = ["Loop", "LoopResponse", "CircleCriterion", "DivergenceWarning", "Verd
            "warn_if_diverging", "SETTLE_BAND", "GROWTH_FACTOR", "GROWTH_FLOOR", "VERDICTS", "as_element",
            "circle_criterion", "hosidf_frd", "linear_states", "pid_loop", "COMPILED", "HOLDS",
            "halve_until_converged", "relative_change", "rise_time", "settling_time"]
+__all__ += ["BETWEEN", "DEFAULT_SAMPLES", "HarmonicsNotCovered"]
