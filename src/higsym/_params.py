@@ -291,3 +291,38 @@ __all__ = [
     "finite_or_raise", "check_integer", "check_choice", "VARIANTS", "check_variant", "check_finite_scalar",
     "check_step", "check_causal", "check_samples", "check_fractional_higs",
 ]
+
+
+def _flat_values(x: Any) -> list:
+    """Every number in nested lists, tuples and arrays (a python-control part's coefficients)."""
+    if isinstance(x, (list, tuple)):
+        return [v for item in x for v in _flat_values(item)]
+    return list(np.ravel(np.asarray(x)))
+
+
+def check_finite_part(name: str, part: Any) -> None:
+    """A loop's linear part (a number, a ``TransferFunction`` or a ``StateSpace``) with finite coefficients.
+
+    Only the coefficients are checked here (what the part is, SISO and proper, is checked where it is
+    converted); measured data (an FRD) is checked by :func:`higsym.frd.check_frd`.
+
+    Examples
+    --------
+    >>> check_finite_part("pre", 2.0)
+    >>> check_finite_part("plant", float("nan"))
+    Traceback (most recent call last):
+    ...
+    ValueError: plant must have finite coefficients; got nan
+    """
+    if np.ndim(part) == 0 and isinstance(part, (int, float, complex, np.number)):
+        if not np.isfinite(part):
+            raise ValueError(f"{name} must have finite coefficients; got {part!r}")
+        return
+    fields = ("num", "den") if hasattr(part, "den") else ("A", "B", "C", "D") if hasattr(part, "A") else ()
+    for attr in fields:
+        values = np.asarray(_flat_values(getattr(part, attr)), dtype=complex)
+        if values.size and not np.all(np.isfinite(values)):
+            bad = values[~np.isfinite(values)][0]
+            where = {"num": "numerator", "den": "denominator"}.get(attr, f"matrix {attr}")
+            raise ValueError(f"{name} must have finite coefficients; got {bad.real if bad.imag == 0 else bad} in its "
+                             f"{where}")

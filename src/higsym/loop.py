@@ -95,7 +95,13 @@ GROWTH_FLOOR = 1e-8
 #: with a period: a change over a period below this fraction of the last third's swing is the integration's
 #: own (a record started on an orbit drifts to the discretized orbit by that much), not a growing envelope
 PERIODIC_GROWTH_FLOOR = 1e-6
-VERDICTS = ("settled", "still moving", "diverging", "driven")
+#: a record judged against the loop's time constant (``time_constant`` of :func:`judge_record`) must span at
+#: least this many of them to be called diverging or still moving: the response from rest grows like a power
+#: of ``t`` for a few time constants, which the thirds' envelopes cannot tell from an exponential
+MIN_TIME_CONSTANTS = 5.0
+VERDICTS = ("settled", "still moving", "diverging", "driven", "too short to judge")
+#: the figures the step halving compares (:meth:`LoopResponse.refined_figures`)
+REFINED = ("overshoot_pct", "rise_time_s", "settling_time_s", "peak_control", "rms_control", "rms_error", "max_error")
 
 
 class DivergenceWarning(RuntimeWarning):
@@ -118,7 +124,10 @@ class Verdict:
     ``"diverging"`` (the envelope grew by more than :data:`GROWTH_FACTOR` from the middle third
     to the last, or the record is not finite), ``"still moving"`` (neither: not settled at the
     horizon, a slow transient or a sustained oscillation), ``"driven"`` (the inputs still vary
-    and no period was given: only divergence is judged). ``rate`` [1/s] is the envelope's growth
+    and no period was given: only divergence is judged), ``"too short to judge"`` (a record judged
+    against the loop's time constant that spans fewer than :data:`MIN_TIME_CONSTANTS` of them and
+    has not settled: growth from rest over so short a record is not evidence of divergence; its
+    metrics are kept and ``detail`` says why). ``rate`` [1/s] is the envelope's growth
     rate ``ln(growth)/(T/3)`` (negative: decaying), ``growth`` the envelope's ratio last/middle
     third, ``residual`` the last third's motion over the scale, ``signal`` the signal that decided.
 
@@ -184,10 +193,16 @@ def _one_signal(name, t, x, mid, last, third, period, own):
         growth = (e3 / e2 if e2 > 0 else (math.inf if e3 > 0 else math.nan)) / own
         rate = float(math.log(growth) / third) if 0 < growth < math.inf else (math.inf if growth > 0 else math.nan)
         residual = e3 / scale if scale > 0 else 0.0
+        # the envelope's growth rate fitted to the four quarters (log-linear least squares): a divergence is an
+        # exponential, so the fit must grow by GROWTH_FACTOR over the last two thirds too, not only their ends
+        centres = np.array([float(np.mean(t[p])) for p in pieces])
+        logs = np.log(np.maximum(np.array(steady), 1e-300))
+        fitted = float(np.polyfit(centres - centres[0], logs, 1)[0]) if np.all(np.isfinite(logs)) else math.nan
+        fitted_growth = math.exp(fitted * 2 * third) if math.isfinite(fitted) else math.nan
     floor = GROWTH_FLOOR * float(np.max(np.abs(x)))
     if period is not None and t[mid][0] - t[0] >= period:
         floor = max(floor, PERIODIC_GROWTH_FLOOR * scale)
-    if e3 > floor and growth > GROWTH_FACTOR and monotone:
+    if e3 > floor and growth > GROWTH_FACTOR and monotone and fitted_growth > GROWTH_FACTOR:
         return ("diverging", rate, growth, residual,
                 f"{name} grows: {what} x{growth:.3g} from the middle to the last third (rate {rate:.3g}/s)")
     if own != 1.0 or math.isinf(own):
@@ -202,7 +217,8 @@ def _one_signal(name, t, x, mid, last, third, period, own):
             f"its envelope x{growth:.3g} from the middle third (rate {rate:.3g}/s){hint}")
 
 
-def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, period: float | None = None) -> Verdict:
+def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, period: float | None = None,
+                 time_constant: float | None = None) -> Verdict:
     """The :class:`Verdict` of a record: ``signals`` (name to array on ``t``) under ``inputs``.
 
     The record's middle and last thirds are compared, signal by signal. Constant inputs over the
@@ -218,7 +234,15 @@ def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, perio
     signal turning at least twice (a slow oscillation's flank, longer than the thirds, grows from
     a turning point and is not called diverging). A diverging signal decides, else the least
     settled one. Inputs that vary over the last two thirds with no period given: ``"driven"`` unless
-    diverging, their own growth of range divided out of the signals'.
+    diverging, their own growth of range divided out of the signals'. A diverging envelope must
+    also grow as an exponential does: the growth rate fitted (log-linear) to the four quarters'
+    envelopes gives at least :data:`GROWTH_FACTOR` over the last two thirds.
+
+    ``time_constant`` [s] (:meth:`Loop.time_constant`: the inverse of the fastest rate of the
+    loop's linear part): a record that spans fewer than :data:`MIN_TIME_CONSTANTS` of it and is
+    not settled is ``"too short to judge"`` (a response from rest grows like a power of ``t`` for
+    the first few time constants, which looks like divergence to the envelopes); a record that
+    is not finite is diverging whatever its length.
 
     Examples
     --------
@@ -227,6 +251,8 @@ def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, perio
     ('settled', 'still moving')
     >>> judge_record(t, {"y": np.sin(2 * t) + np.exp(-t)}, period=np.pi).state   # periodic at the end
     'settled'
+    >>> judge_record(t, {"y": t**3}).state, judge_record(t, {"y": t**3}, time_constant=10.0).state
+    ('diverging', 'too short to judge')
     """
     t = np.asarray(t, dtype=float)
     if not signals:
@@ -251,6 +277,14 @@ def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, perio
     rank = {"diverging": 3, "still moving": 2, "driven": 1, "settled": 0}
     state, rate, growth, residual, detail, name = max(
         judged, key=lambda j: (rank[j[0]], j[1] if not math.isnan(j[1]) else -math.inf))
+    if time_constant is not None and state in ("diverging", "still moving") and math.isfinite(growth):
+        tau = float(time_constant)
+        span = float(t[-1] - t[0])
+        if span < MIN_TIME_CONSTANTS * tau:
+            detail = (f"the record spans {span:.4g} s, {span / tau:.3g} of the loop's time constants (tau = "
+                      f"{tau:.4g} s) and at least {MIN_TIME_CONSTANTS:g} are needed to judge growth from rest; "
+                      f"run to t_end >= {MIN_TIME_CONSTANTS * tau:.4g} s ({detail})")
+            state = "too short to judge"
     return Verdict(state, rate, growth, residual, name, basis, detail)
 
 
@@ -282,10 +316,15 @@ class LoopResponse:
     :func:`higsym.closedloop.step_response`): signals on ``t``, the element's mode, and metrics.
 
     ``u`` is the plant input from the controller (without ``d``), ``v`` and ``w`` the element's
-    input and output. The metrics are properties (``overshoot`` in percent of the final value,
-    which is the reference's last value; ``rise_time`` from 10 % to 90 %; ``settling_time`` into
-    a 2 % band, ``inf`` if not settled; ``peak_control``): the record's numbers. :meth:`metrics`
-    collects them with the RMS figures and the verdict, NaN where the loop diverges.
+    input and output. The step metrics are properties with the definitions of python-control's
+    ``step_info`` (and MATLAB's ``stepinfo``), all about the final value ``final`` (the record's
+    last output, the steady state when the verdict is ``"settled"``): ``overshoot`` and
+    ``undershoot`` in percent of it, ``rise_time`` from 10 % to 90 % of it, ``settling_time``
+    into the 2 % band about it for good, ``peak`` (``max|y|``) and ``peak_time``;
+    ``tracking_error`` is the reference's last value minus ``final`` (what a loop without
+    integral action, or an element stuck in a gain mode, leaves); ``peak_control`` is ``max|u|``.
+    :meth:`figures` collects them with the RMS figures; :meth:`metrics` adds the verdict (NaN
+    figures where the loop diverges).
 
     ``verdict`` (a :class:`Verdict`, from :func:`judge_record` on ``y`` and ``u``): ``"settled"``,
     ``"still moving"`` (at the horizon), ``"diverging"`` (with the envelope's growth rate in
@@ -302,8 +341,8 @@ class LoopResponse:
     >>> from higsym import HIGS
     >>> s = ct.tf("s")
     >>> r = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).step(t_end=40.0)
-    >>> round(r.overshoot, 1), sorted(r.metrics())[:3], r.verdict.state
-    (58.4, ['max_error', 'overshoot_pct', 'peak_control'], 'settled')
+    >>> round(r.overshoot, 1), round(r.tracking_error, 6), r.verdict.state
+    (58.4, 0.0, 'settled')
     """
 
     t: np.ndarray
@@ -328,15 +367,40 @@ class LoopResponse:
 
     @property
     def final(self) -> float:
-        """The final value the metrics refer to: the reference's last value."""
+        """The final value the step metrics refer to: the record's last output (``step_info``'s
+        final value of a time series; the steady state when the verdict is ``"settled"``)."""
+        return float(self.y[-1])
+
+    @property
+    def reference(self) -> float:
+        """The reference's last value."""
         return float(self.r[-1])
 
     @property
+    def tracking_error(self) -> float:
+        """The reference's last value minus the final value (0 for a loop that tracks the step)."""
+        return self.reference - self.final
+
+    @property
     def overshoot(self) -> float:
-        """Percent above the final value (NaN if it is 0)."""
+        """Percent by which ``y`` exceeds the final value on its side (``step_info``'s ``Overshoot``;
+        0 if it never does, NaN for a final value 0)."""
         f = self.final
+        if not f or not math.isfinite(f):
+            return math.nan
         with np.errstate(over="ignore", invalid="ignore"):
-            return max(0.0, (float(np.max(self.y)) - f) / abs(f) * 100) if f else math.nan
+            over = float(np.max(math.copysign(1.0, f) * self.y)) - abs(f)
+        return 100.0 * over / abs(f) if over > 0 else 0.0
+
+    @property
+    def undershoot(self) -> float:
+        """Percent of the final value by which ``y`` goes to the other side of 0 (``step_info``'s
+        ``Undershoot``; 0 if it never does, NaN for a final value 0)."""
+        f = self.final
+        if not f or not math.isfinite(f):
+            return math.nan
+        low = float(np.min(math.copysign(1.0, f) * self.y))
+        return -100.0 * low / abs(f) if low < 0 else 0.0
 
     @property
     def rise_time(self) -> float:
@@ -345,8 +409,19 @@ class LoopResponse:
 
     @property
     def settling_time(self) -> float:
-        """Last time ``|y - final| > 0.02*|final|``; ``inf`` if not settled by the end."""
+        """The time after which ``|y - final| <= 0.02*|final|`` for good, interpolated (``step_info``'s
+        ``SettlingTime``; NaN for a final value 0)."""
         return settling_time(self.t, self.y, self.final)
+
+    @property
+    def peak(self) -> float:
+        """``max|y|`` (``step_info``'s ``Peak``)."""
+        return float(np.max(np.abs(self.y)))
+
+    @property
+    def peak_time(self) -> float:
+        """The first time ``|y|`` is at its peak (``step_info``'s ``PeakTime``)."""
+        return float(self.t[int(np.argmax(np.abs(self.y)))])
 
     @property
     def peak_control(self) -> float:
@@ -354,29 +429,48 @@ class LoopResponse:
         return float(np.max(np.abs(self.u)))
 
     def figures(self, window: tuple[float, float] | None = None) -> dict:
-        """The record's numbers, whatever the verdict: overshoot [%], rise and settling time [s], peak
-        and RMS control, RMS and max error in ``window`` (what the step refinement compares).
+        """The record's numbers, whatever the verdict: the step metrics about the final value (overshoot and
+        undershoot [%], rise and settling time [s], peak and peak time, the final value and the tracking
+        error), peak and RMS control, RMS and max error in ``window``.
 
         Examples
         --------
         >>> t = np.linspace(0, 1, 11)
         >>> r = LoopResponse(t, np.ones(11), t, t, 1 - t, 1 - t, 0 * t, mode=np.ones(11))
-        >>> r.figures()["max_error"]
-        1.0
+        >>> r.figures()["max_error"], r.figures()["final_value"], r.figures()["tracking_error"]
+        (1.0, 1.0, 0.0)
         """
         sel = slice(None) if window is None else (self.t >= window[0]) & (self.t <= window[1])
         err = self.e[sel]
         te = self.t[sel]
         with np.errstate(over="ignore", invalid="ignore"):
             rms = lambda x, tt: float(np.sqrt(np.trapezoid(x**2, tt) / (tt[-1] - tt[0])))  # noqa: E731
-            return {"overshoot_pct": self.overshoot, "rise_time_s": self.rise_time,
-                    "settling_time_s": self.settling_time, "peak_control": self.peak_control,
-                    "rms_control": rms(self.u, self.t), "rms_error": rms(err, te),
+            return {"overshoot_pct": self.overshoot, "undershoot_pct": self.undershoot,
+                    "rise_time_s": self.rise_time, "settling_time_s": self.settling_time, "peak": self.peak,
+                    "peak_time_s": self.peak_time, "final_value": self.final, "tracking_error": self.tracking_error,
+                    "peak_control": self.peak_control, "rms_control": rms(self.u, self.t), "rms_error": rms(err, te),
                     "max_error": float(np.max(np.abs(err)))}
 
+    def refined_figures(self) -> dict:
+        """The figures the step halving compares (:meth:`Loop.step`): overshoot, rise and settling time,
+        peak and RMS control, RMS and max error. (Undershoot, the tracking error and the peak time are
+        left out: the first two are 0 or rounding for most loops, where a relative change means nothing,
+        and the peak time jumps between two nearly equal peaks.)
+
+        Examples
+        --------
+        >>> t = np.linspace(0, 1, 11)
+        >>> sorted(LoopResponse(t, np.ones(11), t, t, 1 - t, 1 - t, 0 * t, mode=np.ones(11)).refined_figures())[:2]
+        ['max_error', 'overshoot_pct']
+        """
+        f = self.figures()
+        return {k: f[k] for k in REFINED}
+
     def metrics(self, window: tuple[float, float] | None = None) -> dict:
-        """:meth:`figures` with the verdict: ``"verdict"`` (the state) and ``"verdict_rate_per_s"`` (the
-        envelope's growth rate); every figure NaN when the loop diverges (they are not results then).
+        """:meth:`figures` with the verdict: ``"verdict"`` (the state), ``"verdict_rate_per_s"`` (the
+        envelope's growth rate) and ``"verdict_note"`` (its detail); every figure NaN when the loop
+        diverges (they are not results then); kept for every other state (``"too short to judge"``
+        and ``"still moving"``: the record's numbers, not the loop's steady ones).
 
         Examples
         --------
@@ -394,6 +488,7 @@ class LoopResponse:
             out = dict.fromkeys(out, math.nan)
         out["verdict"] = v.state if v is not None else None
         out["verdict_rate_per_s"] = v.rate if v is not None else math.nan
+        out["verdict_note"] = v.detail if v is not None else ""
         return out
 
     def plot(self, ax=None) -> np.ndarray:
@@ -448,6 +543,36 @@ def halve_until_converged(run, h: float, metrics, tol: float, refinements: int):
     return fine, h / 2, change, converged
 
 
+#: floats a simulated loop holds per sample beside its linear parts' states (inputs, slopes, signals, outputs)
+RECORD_FLOATS = 32
+#: the largest record :meth:`Loop.step`, :meth:`Loop.sine` and :meth:`higsym.discrete.SampledLoop.step` allocate
+MAX_RECORD_BYTES = 4 * 2**30
+
+
+def check_record_size(t_end: float, step: float, samples: int, bytes_per_sample: int, what: str = "step",
+                      runs: float = 1.0) -> None:
+    """Refuse a simulation whose record would need more than :data:`MAX_RECORD_BYTES`, before allocating it.
+
+    Examples
+    --------
+    >>> check_record_size(10.0, 0.01, 1001, 8 * 32)
+    >>> check_record_size(1e9, 0.02, 5 * 10**10, 8 * 32)  # doctest: +NORMALIZE_WHITESPACE
+    Traceback (most recent call last):
+    ...
+    ValueError: t_end = 1e+09 s at step = 0.02 s needs 5e+10 samples, about 1.19e+04 GiB
+    (the limit is 4 GiB, MAX_RECORD_BYTES): shorten t_end or lengthen step
+
+    ``runs``: how many such records are held at once (1.5 when the halving compares a run with one at
+    half its step, ``3`` for the first comparison, counted at the first step).
+    """
+    need = float(samples) * bytes_per_sample * runs
+    if need > MAX_RECORD_BYTES:
+        held = " for the runs at it and at half of it" if runs > 1 else ""
+        raise ValueError(f"t_end = {t_end:.6g} s at {what} = {step:.6g} s needs {float(samples):.3g} samples, about "
+                         f"{need / 2**30:.3g} GiB{held} (the limit is {MAX_RECORD_BYTES / 2**30:g} GiB, "
+                         f"MAX_RECORD_BYTES): shorten t_end or lengthen step")
+
+
 def _crossing(t, y, level):
     i = int(np.argmax(y >= level))
     if y[i] < level:
@@ -458,7 +583,8 @@ def _crossing(t, y, level):
 
 
 def rise_time(t: np.ndarray, y: np.ndarray, final: float) -> float:
-    """From 10 % to 90 % of ``final``, interpolated between samples (NaN for ``final = 0``).
+    """From 10 % to 90 % of ``final``, interpolated between samples (NaN for ``final = 0``): ``step_info``'s
+    ``RiseTime``, whose first samples at or beyond each level this interpolates between.
 
     Examples
     --------
@@ -472,7 +598,9 @@ def rise_time(t: np.ndarray, y: np.ndarray, final: float) -> float:
 
 
 def settling_time(t: np.ndarray, y: np.ndarray, final: float, band: float = 0.02) -> float:
-    """Last time ``|y - final| > band*|final|``, interpolated; ``inf`` if not settled by the end.
+    """Last time ``|y - final| > band*|final|``, interpolated (``step_info``'s ``SettlingTime``, which
+    is the first sample after it); ``inf`` if ``y`` is outside the band at the end (it never is
+    when ``final`` is the record's last value), NaN for ``final = 0``.
 
     Examples
     --------
@@ -609,6 +737,9 @@ class Loop:
                  "parallel": 0.0 if parallel is None else parallel}
         #: the parts given as measured data (FRD): the loop answers in the frequency domain only
         self.measured = tuple(name for name, part in parts.items() if is_frd(part))
+        for name, part in parts.items():  # a NaN or inf coefficient, named by its place (before any algebra)
+            if not is_frd(part):
+                _params.check_finite_part(name, part)
         for name in self.measured:  # checked, and named after their place in the loop (in every error message)
             w, G = check_frd(parts[name], name)
             parts[name] = control().frd(G, w, name=name)
@@ -616,6 +747,8 @@ class Loop:
         self.linear_element = self.element.linear_part()
         if self.linear_element is not None and is_frd(self.linear_element):
             self.measured += ("element",)
+        elif self.linear_element is not None:
+            _params.check_finite_part("element", self.linear_element)
         if self.measured:
             self.k_d, self.nx = 0.0, 0
         else:
@@ -1056,9 +1189,74 @@ class Loop:
                              "of a fractional element before t[0] cannot be given")
 
     def default_step(self, t_end: float) -> float:
-        """``min(t_end/2000, 0.02/max|lambda|)``: the fastest pole resolved by 50 steps per time constant."""
+        """``min(t_end/2000, 0.02/max|lambda|)``: the fastest pole resolved by 50 steps per time constant.
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> Loop(1 / (ct.tf("s") + 100), 1.0).default_step(10.0)     # the closed-loop pole at s = -101
+        0.0001980198019801982
+        """
         lam = self.fastest_rate()
         return min(t_end / 2000, 0.02 / lam if lam else math.inf)
+
+    def gain_mode_poles(self) -> np.ndarray | None:
+        """The poles of the loop's linear part with the element at its gain mode, or ``None`` without one.
+
+        The element is replaced by the upper gain of its sector (:meth:`~higsym.element.Element.sector`:
+        ``k_h`` for the HIGS, the output ``k_h*e`` of its gain mode), with the linear parts the sector
+        declares beside it (``parallel``, closed with it) and behind it (``after``, taken at its DC
+        gain: a fractional filter has no poles to add). A linear loop: its own poles. ``None`` for an
+        element without a finite sector (a reset element, or none declared) and for measured parts.
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> from higsym import HIGS
+        >>> s = ct.tf("s")
+        >>> np.round(np.sort_complex(Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0)).gain_mode_poles()), 4)  # s^2 + s + 2
+        array([-0.5-1.3229j, -0.5+1.3229j])
+        """
+        if self.measured:
+            return None
+        if self.is_linear:
+            return np.linalg.eigvals(self.A) if self.nx else np.zeros(0, dtype=complex)
+        sector = self.element.sector()
+        if sector is None or not math.isfinite(float(sector.upper)):
+            return None
+        g = float(sector.upper)
+        if sector.after is not None:
+            g *= float(np.real(np.asarray(sector.after(np.array([0.0])), dtype=complex).ravel()[0]))
+        Bw = self.B[:, self.IN["w"]]
+        Cv = self.Cz[self.OUT["v"]]
+        Ap, Bp, Cp, Dp, _ = as_state_space(sector.parallel if sector.parallel is not None else 0.0, "sector.parallel")
+        # w = (g + D_par)*v + C_par*x_par, v = C_v*x (the element sees no feedthrough of its own output)
+        top = np.hstack([self.A + (g + float(Dp[0, 0])) * np.outer(Bw, Cv), np.outer(Bw, Cp[0])])
+        bottom = np.hstack([np.outer(Bp[:, 0], Cv), Ap])
+        A = np.vstack([top, bottom]) if Ap.size else top
+        return np.linalg.eigvals(A) if A.size else np.zeros(0, dtype=complex)
+
+    def time_constant(self) -> float | None:
+        """The loop's shortest time constant ``1/max|lambda|`` [s] over the poles of its linear part with the
+        element's output held (:meth:`fastest_rate`) and at its gain mode (:meth:`gain_mode_poles`); ``None``
+        when every pole is at 0. A verdict of growth needs a record of several of them (:func:`judge_record`).
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> from higsym import HIGS
+        >>> s = ct.tf("s")
+        >>> round(Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0)).time_constant(), 4)    # 1/sqrt(2): the gain mode's
+        0.7071
+        """
+        self._require_model("the time domain (simulation)")
+        rates = [np.abs(np.linalg.eigvals(self.A))] if self.nx else []
+        gain = self.gain_mode_poles()
+        if gain is not None:
+            rates.append(np.abs(gain))
+        rates = np.concatenate(rates) if rates else np.zeros(0)
+        rho = float(np.max(rates)) if rates.size else 0.0
+        return 1.0 / rho if rho > 0 and math.isfinite(rho) else None
 
     def _checked(self, make_signals, t_end: float, step: float | None, tol: float, refinements: int = 4,
                  **options) -> LoopResponse:
@@ -1068,17 +1266,24 @@ class Loop:
         self._require_model("the time domain (simulation)")
         T = _params.check_positive_scalar("t_end", t_end)
         h = self.default_step(T) if step is None else _params.check_positive_scalar("step", step)
+        # the first comparison holds the runs at h and h/2 at once: refused before either is allocated
+        check_record_size(T, h, int(round(T / h)) + 1, (RECORD_FLOATS + 2 * self.nx) * 8,
+                          "step" if step is not None else "the default step (Loop.default_step)", runs=3)
 
         def run(hh):
             count = int(round(T / hh)) + 1
             if count < 11:
                 raise ValueError(f"step must be at most t_end/10 = {T / 10}; got {hh}")
+            check_record_size(T, hh, count, (RECORD_FLOATS + 2 * self.nx) * 8, "the halved step", runs=1.5)
             t = np.arange(count) * hh
             return self._simulate(t, **make_signals(t), **options)
 
-        fine, hf, change, converged = halve_until_converged(run, h, LoopResponse.figures, tol, refinements)
+        fine, hf, change, converged = halve_until_converged(run, h, LoopResponse.refined_figures, tol, refinements)
         fine.step_refinement = {"step": hf, "compared_with_step": 2 * hf, "relative_change": change,
                                 "tolerance": tol, "converged": converged}
+        # judged again against the loop's own time constant: growth from rest over a few of them is no divergence
+        fine.verdict = judge_record(fine.t, {"y": fine.y, "u": fine.u}, make_signals(fine.t), options.get("period"),
+                                    time_constant=self.time_constant())
         warn_if_diverging(fine, stacklevel=3)
         return fine
 
