@@ -68,7 +68,7 @@ from . import _params
 from .element import ElementBase, Sector
 from .frd import is_frd
 from .linear import control, is_number
-from .loop import LoopResponse, judge_record, pid_loop, warn_if_diverging
+from .loop import LoopResponse, check_record_size, judge_record, pid_loop, warn_if_diverging
 from .timedomain.filters import StreamingLowPass
 from .timedomain.memory import MEMORIES, make_memory
 
@@ -76,6 +76,8 @@ MODES = (2, 3)
 INTEGRATIONS = ("trapezoidal", "euler")
 #: relative tolerance on ``2*pi/(omega*T_s)`` being an integer, and on two sample times being equal
 SAMPLE_TOL = 1e-9
+#: bytes a sampled loop's record holds per sample (its signals, inputs, modes and times)
+RECORD_BYTES = 10 * 8
 
 
 def increment_response(alpha: float, theta: np.ndarray, T_s: float) -> np.ndarray:
@@ -516,6 +518,7 @@ def _discrete_part(part, name: str, T_s: float):
     if is_frd(part) or not isinstance(part, (ct.TransferFunction, ct.StateSpace)):
         raise TypeError(f"{name} must be a discrete-time control.TransferFunction or StateSpace (dt = T_s) or a "
                         f"number; got {type(part).__name__}")
+    _params.check_finite_part(name, part)
     if part.ninputs != 1 or part.noutputs != 1:
         raise ValueError(f"{name} must be SISO; got {part.ninputs} inputs and {part.noutputs} outputs")
     dt = part.dt
@@ -573,6 +576,7 @@ class SampledLoop:
                              f"dt = {plant.dt}")
         if plant.ninputs != 1 or plant.noutputs != 1:
             raise ValueError(f"plant must be SISO; got {plant.ninputs} inputs and {plant.noutputs} outputs")
+        _params.check_finite_part("plant", plant)  # before the discretization's matrix exponential
         pd = ct.sample_system(ct.ss(plant), self.T_s, "zoh")
         self.Ap, self.Bp, self.Cp, self.Dp = (np.atleast_2d(np.asarray(m, dtype=float))
                                               for m in (pd.A, pd.B, pd.C, pd.D))
@@ -596,6 +600,68 @@ class SampledLoop:
 
     def __repr__(self) -> str:
         return f"SampledLoop(T_s={self.T_s:g}, element={self.element!r})"
+
+    def transition(self, gain: float) -> np.ndarray:
+        """The loop's state transition over one sample with the element replaced by ``gain`` (``r = d = 0``).
+
+        The state is ``(pre, post, parallel, plant)``'s, stacked; its eigenvalues are the sampled
+        loop's poles (``z``) with the element at that gain.
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> Phi = SampledLoop(1 / (ct.tf("s") + 1), 2.0, T_s=0.01).transition(2.0)
+        >>> bool(np.isclose(np.linalg.eigvals(Phi)[0], 1 + 3 * (np.exp(-0.01) - 1)))   # y' = a*y + (1 - a)*2*(-y)
+        True
+        """
+        g = _params.check_finite_scalar("gain", gain)
+        (A1, B1, C1, D1), (A2, B2, C2, D2), (A3, B3, C3, D3) = (self.parts[k] for k in ("pre", "post", "parallel"))
+        sizes = [A1.shape[0], A2.shape[0], A3.shape[0], self.Ap.shape[0]]
+        cuts = np.cumsum([0] + sizes)
+
+        def advance(z):  # the sample loop of simulate, linear, at r = d = 0
+            x1, x2, x3, xp = (z[cuts[i]:cuts[i + 1]] for i in range(4))
+            e = -float(self.Cp[0] @ xp)
+            v = (float(C1[0] @ x1) if x1.size else 0.0) + float(D1[0, 0]) * e
+            w = g * v
+            u = (float(C2[0] @ x2) if x2.size else 0.0) + float(D2[0, 0]) * w + \
+                (float(C3[0] @ x3) if x3.size else 0.0) + float(D3[0, 0]) * v
+            return np.concatenate([A1 @ x1 + B1[:, 0] * e, A2 @ x2 + B2[:, 0] * w, A3 @ x3 + B3[:, 0] * v,
+                                   self.Ap @ xp + self.Bp[:, 0] * u])
+
+        n = int(cuts[-1])
+        return np.column_stack([advance(col) for col in np.eye(n)]) if n else np.zeros((0, 0))
+
+    def time_constant(self) -> float | None:
+        """The sampled loop's shortest time constant [s], ``T_s/max|ln z|`` over its poles ``z`` with the
+        element's output held (gain 0) and at its gain mode (the sector's upper gain, a filter behind it at
+        its DC gain; a number element: that gain), poles at ``z = 0`` (delays) left out; ``None`` when every
+        pole is at ``z = 1``. As :meth:`higsym.loop.Loop.time_constant`, for :func:`~higsym.loop.judge_record`.
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> from higsym import HIGS
+        >>> s = ct.tf("s")
+        >>> loop = SampledLoop(1 / (s * (s + 1)), DiscreteHIGS(1.0, 1.0, 2.0, T_s=0.01), T_s=0.01)
+        >>> round(loop.time_constant(), 2)          # the continuous loop's 1/sqrt(2)
+        0.71
+        """
+        gains = [0.0]
+        if self.linear_element is not None:
+            gains = [self.linear_element]
+        else:
+            sector = self.element.sector() if hasattr(self.element, "sector") else None
+            if sector is not None and math.isfinite(float(sector.upper)):
+                g = float(sector.upper)
+                if sector.after is not None:
+                    g *= float(np.real(np.asarray(sector.after(np.array([0.0])), dtype=complex).ravel()[0]))
+                gains.append(g)
+        z = np.concatenate([np.linalg.eigvals(self.transition(g)) for g in gains]) if self.Ap.size else np.zeros(0)
+        z = z[np.abs(z) > 1e-12]
+        rates = np.abs(np.log(z.astype(complex))) / self.T_s
+        rho = float(np.max(rates)) if rates.size else 0.0
+        return 1.0 / rho if rho > 1e-12 / self.T_s else None
 
     def loop_gain_df(self, omega: Any) -> np.ndarray:
         """``L_DF(e^{j*omega*T_s})``: the sampled loop's gain with the element replaced by its describing
@@ -640,6 +706,7 @@ class SampledLoop:
         [0.0, 0.1, 0.19]
         """
         n = _params.check_integer("n", n, 2)
+        check_record_size(n * self.T_s, self.T_s, n, RECORD_BYTES, "T_s")
         sig = {}
         for name, x in (("r", r), ("d", d)):
             arr = np.full(n, float(x)) if np.ndim(x) == 0 else np.asarray(x, dtype=float)
@@ -675,7 +742,7 @@ class SampledLoop:
             for key, val in (("y", y), ("e", e), ("v", v), ("w", w), ("u", u)):
                 out[key][k] = val
         t = np.arange(n) * self.T_s
-        verdict = judge_record(t, {"y": out["y"], "u": out["u"]}, sig, period)
+        verdict = judge_record(t, {"y": out["y"], "u": out["u"]}, sig, period, time_constant=self.time_constant())
         res = LoopResponse(t=t, r=sig["r"], y=out["y"], u=out["u"], e=out["e"], v=out["v"], w=out["w"], mode=mode,
                            step=self.T_s, verdict=verdict, info={"T_s": self.T_s, "sampled": True})
         warn_if_diverging(res)
@@ -693,6 +760,7 @@ class SampledLoop:
         """
         T = _params.check_positive_scalar("t_end", t_end)
         n = int(math.floor(T / self.T_s + 1e-9)) + 1
+        check_record_size(T, self.T_s, n, RECORD_BYTES, "T_s")
         return self.simulate(n, r=_params.check_finite_scalar("amplitude", amplitude), **options)
 
 
