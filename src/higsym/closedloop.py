@@ -156,7 +156,7 @@ def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.0
 
     Examples
     --------
-    >>> c = convergence_study(1.0, step=1e-5, t_end=0.01)
+    >>> c = convergence_study(1.0, step=1e-5, t_end=0.05)
     >>> bool(c["overshoot_change"] < 1e-4)
     True
     """
@@ -217,20 +217,24 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     Starts at :data:`DEFAULT_STEP` (ideal PD) or :func:`proper_pd_step`; at most ``refinements``
     halvings; the row reports the changes at the last halving and whether they are within ``tol``
     (``converged``: the time step's refinement), and the loop's own verdict on the finer run
-    (``verdict``, ``verdict_rate_per_s``: :class:`higsym.loop.Verdict`). A diverging loop's
-    metrics are NaN in the row (they are not results); ``"still moving"`` keeps them, flagged.
+    (``verdict``, ``verdict_rate_per_s``: :class:`higsym.loop.Verdict`). The step metrics are
+    python-control's ``step_info``'s, about the final value (:class:`higsym.loop.LoopResponse`):
+    ``overshoot_pct``, ``undershoot_pct``, ``rise_time_s`` (10-90 %), ``settling_time_s`` (2 %
+    band), ``peak``, ``peak_time_s``, with ``final_value`` and ``tracking_error`` (the reference 1
+    minus the final value: a fractional element's slow tail leaves about 0.025 at 0.05 s for
+    alpha = 0.4, projection form). A diverging loop's metrics are NaN in the row (they are not
+    results); ``"still moving"`` keeps them, flagged.
 
     Examples
     --------
-    >>> row = converged_response(1.0, t_end=0.01, refinements=1)
-    >>> row["step_s"], round(row["overshoot_pct"], 2), row["converged"], row["verdict"]
-    (1e-06, 47.58, True, 'still moving')
+    >>> row = converged_response(1.0, t_end=0.01, refinements=1)     # mid-transient: about y(0.01 s)
+    >>> row["step_s"], round(row["overshoot_pct"], 2), round(row["final_value"], 3), row["verdict"]
+    (1e-06, 70.69, 0.865, 'still moving')
     >>> converged_response(1.0, refinements=0)["verdict"]      # 0.05 s: the paper's horizon
     'settled'
     """
     wf = None if omega_f is None else float(omega_f)
     h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
-    # relative_change is 0 where both settling times are inf (not settled within t_end at either step)
     fine, hf, change, converged = halve_until_converged(
         lambda hh: step_response(alpha, t_end, hh, params, variant=variant, omega_f=wf), h, _compared, tol,
         refinements)
@@ -238,8 +242,10 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     shown = (lambda x: math.nan) if v.diverging else (lambda x: x)  # noqa: E731 - a diverging loop's are no results
     return {"alpha": float(alpha), "variant": variant,
             "pd": "ideal" if wf is None else f"{wf / params.omega_t:g} omega_t", "step_s": hf,
-            "overshoot_pct": shown(fine.overshoot), "rise_time_s": shown(fine.rise_time),
-            "settling_time_s": shown(fine.settling_time), "peak_control": shown(fine.peak_control),
+            "overshoot_pct": shown(fine.overshoot), "undershoot_pct": shown(fine.undershoot),
+            "rise_time_s": shown(fine.rise_time), "settling_time_s": shown(fine.settling_time),
+            "peak": shown(fine.peak), "peak_time_s": shown(fine.peak_time), "final_value": shown(fine.final),
+            "tracking_error": shown(fine.tracking_error), "peak_control": shown(fine.peak_control),
             "overshoot_change": change["overshoot"], "settling_time_change": change["settling_time"],
             "converged": converged, "verdict": v.state, "verdict_rate_per_s": v.rate}
 

@@ -777,8 +777,8 @@ def sampled_pid_loop(T_s: float, alpha: float = 1.0, omega_c: float = 200 * math
     Examples
     --------
     >>> loop = sampled_pid_loop(1e-5)
-    >>> res = loop.step(0.01)
-    >>> bool(abs(res.overshoot - pid_loop(1.0).step(t_end=0.01).overshoot) < 1.0)   # 100 kHz: near the continuous
+    >>> res = loop.step(0.05)
+    >>> bool(abs(res.overshoot - pid_loop(1.0).step(t_end=0.05).overshoot) < 1.0)   # 100 kHz: near the continuous
     True
     """
     Ts = _params.check_positive_scalar("T_s", T_s)

@@ -341,8 +341,8 @@ class LoopResponse:
     >>> from higsym import HIGS
     >>> s = ct.tf("s")
     >>> r = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).step(t_end=40.0)
-    >>> round(r.overshoot, 1), round(r.tracking_error, 6), r.verdict.state
-    (58.4, 0.0, 'settled')
+    >>> round(r.overshoot, 1), bool(abs(r.tracking_error) < 1e-3), r.verdict.state
+    (58.3, True, 'settled')
     """
 
     t: np.ndarray
@@ -1194,8 +1194,8 @@ class Loop:
         Examples
         --------
         >>> import control as ct
-        >>> Loop(1 / (ct.tf("s") + 100), 1.0).default_step(10.0)     # the closed-loop pole at s = -101
-        0.0001980198019801982
+        >>> round(Loop(1 / (ct.tf("s") + 100), 1.0).default_step(10.0), 12)     # the closed-loop pole at s = -101
+        0.000198019802
         """
         lam = self.fastest_rate()
         return min(t_end / 2000, 0.02 / lam if lam else math.inf)
@@ -1304,7 +1304,9 @@ class Loop:
         >>> res = Loop(1 / (s * (s + 1)), 1.0).step(t_end=30.0)
         >>> res.verdict.state, res.step_refinement["converged"]
         ('settled', True)
-        >>> Loop(1 / (s * (s + 1)), 1.0).step(t_end=3.0).verdict.state          # too short a horizon
+        >>> Loop(1 / (s * (s + 1)), 1.0).step(t_end=3.0).verdict.state          # 3 of its time constants, 1 s
+        'too short to judge'
+        >>> Loop(1 / (s * (s + 1)), 1.0).step(t_end=8.0).verdict.state          # a slow approach
         'still moving'
         """
         a = float(amplitude)
@@ -1676,7 +1678,7 @@ def pid_loop(alpha: Any, omega_f: float | None = None, omega_c: float = 200 * ma
     >>> loop = pid_loop(1.0)
     >>> loop.element
     GeneralizedHIGS(alpha=1.0, omega_h=None, k_h=1.0, omega_r=1.0)
-    >>> round(loop.step(t_end=0.01).overshoot, 1)
+    >>> round(loop.step(t_end=0.05).overshoot, 1)
     47.6
     """
     s = control().tf("s")
