@@ -42,6 +42,8 @@ subharmonic born there), on which the tests check this module.
 
 from __future__ import annotations
 
+import csv
+import io
 import math
 import time
 import warnings
@@ -80,6 +82,18 @@ from .timedomain.stepper import Stepper
 OMEGA_STEP = 1e-6
 #: kinds of :class:`BranchEvent`
 EVENT_KINDS = ("fold", "pitchfork", "branch point", "period doubling", "torus", "switching", "end")
+#: why :func:`continue_orbit` stopped (:attr:`Branch.stop_reason`); all but the first stop short of ``omega_stop``
+STOP_REASONS = ("reached omega_stop", "left the interval at the start", "max_points", "corrector failed")
+
+
+class ContinuationWarning(RuntimeWarning):
+    """:func:`continue_orbit` stopped short of ``omega_stop`` (:attr:`Branch.stop_reason` says why).
+
+    Examples
+    --------
+    >>> issubclass(ContinuationWarning, RuntimeWarning)
+    True
+    """
 
 
 # --- a memoryless polynomial element with an exact periodic map -----------------------------------------------
@@ -367,13 +381,18 @@ class Branch:
     arclength), ``d_omega[i]`` (the tangent's ``omega`` component: its sign change is a fold),
     ``switches[i]`` (switches per period), ``multipliers[i]`` (every multiplier of the period map,
     largest first; empty without ``stability``), ``verdicts[i]``; ``events``: the
-    :class:`BranchEvent` list, located; ``symmetric``: whether the branch is half-wave symmetric.
+    :class:`BranchEvent` list, located; ``symmetric``: whether the branch is half-wave symmetric;
+    ``stop_reason``: why the continuation stopped, one of :data:`STOP_REASONS` (``"reached
+    omega_stop"``, or short of it: ``"left the interval at the start"`` for a branch that folded
+    back past its start, ``"max_points"``, ``"corrector failed"`` at ``ds_min``), with
+    ``stop_detail`` a sentence. The ``repr`` is a summary (points, ranges, verdict counts, events,
+    the stop).
 
     Examples
     --------
     >>> b = Branch(symmetric=True)
-    >>> b.to_rows()
-    []
+    >>> b.to_rows(), b
+    ([], Branch(symmetric=True, no points))
     """
 
     symmetric: bool
@@ -387,6 +406,26 @@ class Branch:
     events: list = field(default_factory=list)
     iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int), repr=False)
     seconds: float = 0.0
+    stop_reason: str = ""
+    stop_detail: str = ""
+
+    def __repr__(self) -> str:
+        if not len(self.omega):
+            return f"Branch(symmetric={self.symmetric}, no points)"
+        counts = {v: self.verdicts.count(v) for v in dict.fromkeys(self.verdicts)}
+        big = self.largest()
+        lines = [f"Branch(symmetric={self.symmetric}, {len(self.omega)} points, omega {float(self.omega[0]):.6g} to "
+                 f"{float(self.omega[-1]):.6g} rad/s (range {float(np.min(self.omega)):.6g} to "
+                 f"{float(np.max(self.omega)):.6g}),",
+                 f"  switches per period {int(np.min(self.switches))} to {int(np.max(self.switches))}, verdicts "
+                 + ", ".join(f"{k} {n}" for k, n in counts.items())
+                 + (f", largest |mu| {np.nanmin(big):.4g} to {np.nanmax(big):.4g}" if np.any(np.isfinite(big)) else ""),
+                 f"  {len(self.events)} events" + (": " if self.events else "")
+                 + ", ".join(f"{e.kind} at {e.omega:.6g}" for e in self.events[:6])
+                 + (f", ... {len(self.events) - 6} more" if len(self.events) > 6 else ""),
+                 f"  stopped: {self.stop_reason or 'not recorded'}"
+                 + (f" ({self.stop_detail})" if self.stop_detail else "") + f"; {self.seconds:.3g} s)"]
+        return "\n".join(lines)
 
     def S(self, n: int = 1) -> np.ndarray:
         """``S_n`` (``n >= 1``; the mean ``S_0`` is :meth:`mean`) at every point (docs/conventions.md)."""
@@ -417,14 +456,31 @@ class Branch:
         return pd.DataFrame(self.to_rows())
 
     def write(self, path) -> None:
-        """The points and events as CSV (``.csv``) or JSON (``.json``), written atomically."""
+        """The points and events as CSV (``.csv``: every key of :meth:`to_rows` a column, empty where a row
+        lacks it; the standard library's ``csv``) or JSON (``.json``), written atomically.
+
+        Examples
+        --------
+        >>> import os, tempfile
+        >>> path = os.path.join(tempfile.mkdtemp(), "branch.csv")
+        >>> Branch(symmetric=True).write(path)
+        >>> open(path).read()
+        ''
+        """
         import json
 
         path = str(path)
         if path.endswith(".json"):
             atomic_write(path, json.dumps(self.to_rows(), indent=1))
         elif path.endswith(".csv"):
-            atomic_write(path, self.to_dataframe().to_csv(index=False))
+            rows = self.to_rows()
+            columns = list(dict.fromkeys(k for row in rows for k in row))
+            text = io.StringIO()
+            if rows:
+                writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
+                writer.writeheader()
+                writer.writerows(rows)
+            atomic_write(path, text.getvalue())
         else:
             raise ValueError(f"path must end in .csv or .json; got {path!r}")
 
@@ -508,6 +564,9 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
     Returns
     -------
     Branch
+        With ``stop_reason`` (:data:`STOP_REASONS`); a continuation that stops short of ``omega_stop``
+        (points exhausted, the branch folded back past its start, the corrector failed) warns
+        (:class:`ContinuationWarning`) with the reason and the last ``omega``.
 
     Raises
     ------
@@ -522,8 +581,8 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
     >>> duffing = Loop(1 / (s**2 + 0.1 * s + 1), PolynomialElement(c3=1.0), parallel=1.0)   # y'' + .1y' + 2y + y^3 = d
     >>> o = duffing.periodic_orbit(1.2, source="d", samples=64, starts=("df",), all_starts=False)
     >>> b = continue_orbit(o, 4.0, ds=0.05, ds_max=0.3)
-    >>> [(e.kind, round(e.omega, 4)) for e in b.events]
-    [('fold', 3.1279), ('fold', 1.9247)]
+    >>> [(e.kind, round(e.omega, 4)) for e in b.events], b.stop_reason
+    ([('fold', 3.1279), ('fold', 1.9247)], 'reached omega_stop')
     """
     if not isinstance(orbit, PeriodicOrbit):
         raise TypeError(f"orbit must be a PeriodicOrbit (higsym.orbit.periodic_orbit); got {type(orbit).__name__}")
@@ -569,6 +628,7 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
     infos = [describe(first)]
     step = ds
     ended = None
+    reason = "max_points"
     while len(points) < max_points:
         p = points[-1]
         z = cont.pack(p.V, p.omega)
@@ -578,6 +638,7 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
                 ended = (f"the corrector failed at the smallest step ds_min = {ds_min} after omega = {p.omega:.8g} "
                          f"({p.switches} switches per period): the branch cannot be followed further with "
                          f"{bal.samples} samples per period")
+                reason = "corrector failed"
                 break
             step /= 2
             continue
@@ -585,6 +646,9 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
         new.s = p.s + step
         new.switches = _switches(bal, new)
         if not lo - 1e-12 * hi <= new.omega <= hi * (1 + 1e-12):
+            # beyond omega_stop's side: done; beyond the start's: the branch folded back out of the interval
+            reason = "reached omega_stop" if (new.omega - orbit.omega) * (w_stop - orbit.omega) > 0 else \
+                "left the interval at the start"
             break
         points.append(new)
         infos.append(describe(new))
@@ -599,7 +663,16 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
                                          locate_tol, sym)
     if ended:
         branch.events.append(BranchEvent("end", points[-1].omega, complex(math.nan), 0.0, ended))
+    branch.stop_reason = reason
+    branch.stop_detail = {
+        "reached omega_stop": f"the next point lies beyond omega_stop = {w_stop:.6g}",
+        "left the interval at the start": f"the branch folded back past its start, omega = {orbit.omega:.6g}",
+        "max_points": f"max_points = {max_points} points used up",
+        "corrector failed": ended or ""}[reason]
     branch.seconds = time.perf_counter() - t_start
+    if reason != "reached omega_stop":
+        warnings.warn(f"continue_orbit stopped at omega = {points[-1].omega:.6g} rad/s, short of omega_stop = "
+                      f"{w_stop:.6g}: {reason} ({branch.stop_detail})", ContinuationWarning, stacklevel=2)
     return branch
 
 
@@ -1345,6 +1418,6 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (4000, 8000, 
                         memory_change=memory_change)
 
 
-__all__ = ["EVENT_KINDS", "SUBHARMONIC_BELOW", "SUBHARMONIC_SETTLE", "PolynomialElement", "Branch", "BranchEvent",
+__all__ = ["EVENT_KINDS", "STOP_REASONS", "ContinuationWarning", "SUBHARMONIC_BELOW", "SUBHARMONIC_SETTLE", "PolynomialElement", "Branch", "BranchEvent",
            "continue_orbit", "SubharmonicOrbit", "subharmonic_orbit", "SteadyState", "SteadyStates", "steady_states",
            "OnOrbitCheck", "check_on_orbit"]

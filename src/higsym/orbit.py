@@ -133,6 +133,17 @@ def _blas_threads(threads: int | None = None):
             setter(value)
 
 
+class UnstableLoopWarning(RuntimeWarning):
+    """The loop's linear part with the element at its gain mode is unstable (:func:`closed_loop_hosidf`
+    without ``stability``): an orbit found there need not be one the loop reaches.
+
+    Examples
+    --------
+    >>> issubclass(UnstableLoopWarning, RuntimeWarning)
+    True
+    """
+
+
 class OrbitError(ValueError):
     """The orbit solver did not converge; the message gives the residuals and what was tried.
 
@@ -922,6 +933,15 @@ class OrbitStability:
     def stable(self) -> bool:
         """Whether the orbit attracts (``verdict == "attracting"``)."""
         return self.verdict == "attracting"
+
+    def __repr__(self) -> str:
+        lead = complex(self.multipliers[0]) if len(self.multipliers) else complex(math.nan)
+        errors = f"kernel_error {self.kernel_error:.2g}, history_error {self.history_error:.2g}, " \
+            if self.kernel_error or self.history_error else ""
+        return (f"OrbitStability({self.verdict}: largest |mu| {self.largest:.6g} (margin {self.margin:.2g}), "
+                f"leading multiplier {lead:.6g};\n"
+                f"  {len(self.multipliers)} multipliers ({len(self.loop)} loop, {len(self.memory)} memory), dimension "
+                f"{self.dimension}, {errors}approach {self.approach:.4g}; {self.seconds:.3g} s)")
 
 
 # --- the orbit -----------------------------------------------------------------------------------
@@ -1760,6 +1780,20 @@ def _orbit_task(loop, omegas: list, options: dict) -> list:
     return out
 
 
+def _warn_if_unstable_gain_mode(loop) -> None:
+    """:class:`UnstableLoopWarning` when ``loop.gain_mode_poles()`` (:meth:`higsym.loop.Loop.gain_mode_poles`)
+    has one in the open right half-plane (beyond rounding); nothing for a loop that has no such poles."""
+    poles = loop.gain_mode_poles() if hasattr(loop, "gain_mode_poles") else None
+    if poles is None or not len(poles):
+        return
+    poles = np.asarray(poles, dtype=complex)
+    i = int(np.argmax(poles.real))
+    if poles[i].real > 1e-9 * max(1.0, float(np.max(np.abs(poles)))):
+        warnings.warn(f"the loop's linear part with the element at its gain mode has a pole at s = {poles[i]:.4g} "
+                      f"(unstable): its closed-loop HOSIDFs describe orbits the loop need not reach; ask "
+                      f"stability=True for each orbit's verdict", UnstableLoopWarning, stacklevel=3)
+
+
 def closed_loop_hosidf(loop, omega: Any, n_max: int = 101, source: str = "r", amplitude: float = 1.0,
                        samples: int = 2048, variant: str = "paper", starts: Any = ("df",), base: str = "incremental",
                        executor: Any = "serial", progress: Any = None, chunk: int = 5,
@@ -1786,6 +1820,9 @@ def closed_loop_hosidf(loop, omega: Any, n_max: int = 101, source: str = "r", am
     (``"no orbit"`` where none was found); :meth:`ClosedLoopHOSIDF.plot` marks the frequencies
     whose orbit is unstable, marginal, unverified or not half-wave symmetric. ``budget``: the CPU
     seconds of Newton's iterations each frequency's search may spend (:func:`periodic_orbit`).
+    Without ``stability``, a loop whose linear part with the element at its gain mode is unstable
+    (:meth:`higsym.loop.Loop.gain_mode_poles`: for the HIGS, ``k_h`` in its place) warns
+    (:class:`UnstableLoopWarning`).
 
     Raises
     ------
@@ -1821,6 +1858,8 @@ def closed_loop_hosidf(loop, omega: Any, n_max: int = 101, source: str = "r", am
         symmetry=symmetry, budget=None if budget is None else _params.check_positive_scalar("budget", budget))
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive integer; got {chunk!r}")
+    if stability is False:
+        _warn_if_unstable_gain_mode(loop)
     blocks = [[float(x) for x in w[i:i + chunk]] for i in range(0, w.size, chunk)]
     results = [r for block in sweeps.map_tasks(_orbit_task, [(loop, b, options) for b in blocks], executor, progress,
                                                "closed-loop HOSIDF") for r in block]
@@ -1951,4 +1990,4 @@ def verify_orbit(orbit: PeriodicOrbit, n_max: int = 25, steps_per_period: tuple 
 
 __all__ = ["SOURCES", "STARTS", "SYMMETRIES", "BASES", "NAMES", "OrbitError", "PeriodicOrbit", "periodic_orbit",
            "describing_function_prediction", "ClosedLoopHOSIDF", "closed_loop_hosidf", "OrbitCheck", "verify_orbit",
-           "diagnose", "OrbitStability"]
+           "diagnose", "OrbitStability", "UnstableLoopWarning"]
