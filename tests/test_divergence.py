@@ -34,7 +34,7 @@ def test_a_loop_unstable_when_linear_is_diverging_warned_and_its_metrics_are_nan
     m = res.metrics()
     assert m["verdict"] == "diverging" and m["verdict_rate_per_s"] == v.rate
     assert all(math.isnan(m[k]) for k in res.figures())
-    assert res.overshoot > 1e6  # the record's own number stays readable, not presented as a result
+    assert math.isfinite(res.overshoot)  # the record's own number stays readable, not presented as a result
     assert "diverging" in repr(res) and "rate" in repr(res)
     with pytest.warns(DivergenceWarning):  # simulate too, and the direct step response of closedloop
         UNSTABLE.simulate(np.linspace(0, 60, 6001), r=1.0)
@@ -63,13 +63,14 @@ def test_pid_rows_carry_the_verdict():
     assert row["verdict"] == "settled" and math.isfinite(row["overshoot_pct"])
 
 
-def test_the_readme_loops_settle_and_a_short_horizon_is_still_moving():
+def test_the_readme_loops_settle_and_a_short_horizon_is_too_short_to_judge():
     loop = Loop(1 / (s * (s + 1)), FractionalHIGS(0.7, 1.0, 2.0), pre=2.0)
     assert loop.step(40.0).verdict.state == "settled"
     assert Loop(1 / ((s + 1) * (s + 2)), FractionalHIGS(0.7, 1.0, 2.0), pre=3.0).step(20.0).verdict.settled
-    slow = Loop(1 / (s + 0.02), 0.03)  # one real pole at -0.05: 1 - exp(-0.05 t)
+    slow = Loop(1 / (s + 0.02), 0.03)  # one real pole at -0.05: 1 - exp(-0.05 t), time constant 20 s
     short, long_ = slow.step(20.0).verdict, slow.step(200.0).verdict
-    assert short.state == "still moving" and short.rate < 0 and long_.state == "settled"
+    assert short.state == "too short to judge" and short.rate < 0 and long_.state == "settled"
+    assert slow.step(100.0).verdict.state == "still moving"  # 5 time constants, the last third still 3 % moving
 
 
 def test_a_sine_input_settles_to_a_periodic_orbit():

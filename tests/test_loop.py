@@ -8,7 +8,7 @@ import pytest
 
 from higsym import HIGS, FractionalHIGS, GeneralizedHIGS, ParallelHIGS
 from higsym.closedloop import PIDParameters, pd_pole_study, step_response
-from higsym.loop import Loop, circle_criterion, hosidf_frd, pid_loop
+from higsym.loop import REFINED, Loop, circle_criterion, hosidf_frd, pid_loop
 
 s = ct.tf("s")
 PLANTS = {
@@ -55,8 +55,8 @@ def test_step_reports_its_step_refinement():
     loop = Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0), pre=2.0)
     res = loop.step(t_end=60.0)
     c = res.step_refinement
-    assert c["converged"] and set(c["relative_change"]) == set(res.figures())
-    assert set(res.metrics()) == set(res.figures()) | {"verdict", "verdict_rate_per_s"}
+    assert c["converged"] and set(c["relative_change"]) == set(res.refined_figures()) == set(REFINED)
+    assert set(res.metrics()) == set(res.figures()) | {"verdict", "verdict_rate_per_s", "verdict_note"}
     assert max(c["relative_change"].values()) <= c["tolerance"]
     m = res.metrics(window=(40.0, 60.0))
     assert m["rms_error"] < m["max_error"] < 0.05 and m["overshoot_pct"] > 0

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from . import _params
-from .loop import LoopResponse, halve_until_converged, pid_loop
+from .loop import LoopResponse, halve_until_converged, judge_record, pid_loop
 from .model import ALPHAS
 
 OMEGA_C = 200 * math.pi
@@ -86,7 +86,11 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
 
     A :class:`~higsym.loop.LoopResponse` (the one step-response result: ``overshoot``,
     ``rise_time``, ``settling_time``, ``peak_control``, ``metrics()``; ``u`` the plant input, ``w``
-    the generalized HIGS's output), with ``info = {"alpha", "variant", "omega_f"}``.
+    the generalized HIGS's output), with ``info = {"alpha", "variant", "omega_f"}``. Its steady state
+    is the reference 1 (at an equilibrium the integrator behind H stops, so ``H``'s output and
+    with it ``v = e`` are 0): the metrics are about it, and the verdict is ``"settled"`` only
+    with ``y`` inside the 2 % band about it at ``t_end`` (the fractional elements' slow tails
+    leave some loops outside it at 0.05 s: ``"still moving"``).
 
     Parameters
     ----------
@@ -128,6 +132,11 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
     loop = pid_loop(a, omega_f=omega_f, omega_c=p.omega_c, k_h=p.k_h, omega_r=p.omega_r)
     r = loop.simulate(np.arange(count) * h, r=1.0, variant=variant, memory=memory, hold=hold)
     r.info = {"alpha": a, "variant": variant, "omega_f": omega_f}
+    # the steady state is the reference: at an equilibrium the integrator behind H stops, so H's output is 0,
+    # which a HIGS (of any alpha) has at a constant input only for v = 0, and v = e at rest (the PD)
+    r.steady_state = 1.0
+    r.verdict = judge_record(r.t, {"y": r.y, "u": r.u}, {"r": r.r}, time_constant=loop.time_constant(),
+                             steady_state=1.0)
     return r
 
 
@@ -220,16 +229,16 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     (``verdict``, ``verdict_rate_per_s``: :class:`higsym.loop.Verdict`). The step metrics are
     python-control's ``step_info``'s, about the final value (:class:`higsym.loop.LoopResponse`):
     ``overshoot_pct``, ``undershoot_pct``, ``rise_time_s`` (10-90 %), ``settling_time_s`` (2 %
-    band), ``peak``, ``peak_time_s``, with ``final_value`` and ``tracking_error`` (the reference 1
-    minus the final value: a fractional element's slow tail leaves about 0.025 at 0.05 s for
-    alpha = 0.4, projection form). A diverging loop's metrics are NaN in the row (they are not
-    results); ``"still moving"`` keeps them, flagged.
+    band), ``peak``, ``peak_time_s``, with ``final_value`` (the steady state, 1) and
+    ``tracking_error`` (0 then). A diverging loop's metrics are NaN in the row (they are not
+    results); ``"still moving"`` keeps them, flagged (a fractional element's slow tail leaves
+    ``y(0.05 s)`` 0.975 for alpha = 0.4 in the projection form: still moving, no settling time).
 
     Examples
     --------
-    >>> row = converged_response(1.0, t_end=0.01, refinements=1)     # mid-transient: about y(0.01 s)
-    >>> row["step_s"], round(row["overshoot_pct"], 2), round(row["final_value"], 3), row["verdict"]
-    (1e-06, 70.69, 0.865, 'still moving')
+    >>> row = converged_response(1.0, t_end=0.01, refinements=1)
+    >>> row["step_s"], round(row["overshoot_pct"], 2), row["converged"], row["verdict"]
+    (1e-06, 47.58, True, 'still moving')
     >>> converged_response(1.0, refinements=0)["verdict"]      # 0.05 s: the paper's horizon
     'settled'
     """

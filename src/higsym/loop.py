@@ -102,6 +102,8 @@ MIN_TIME_CONSTANTS = 5.0
 VERDICTS = ("settled", "still moving", "diverging", "driven", "too short to judge")
 #: the figures the step halving compares (:meth:`LoopResponse.refined_figures`)
 REFINED = ("overshoot_pct", "rise_time_s", "settling_time_s", "peak_control", "rms_control", "rms_error", "max_error")
+#: the figures of :data:`REFINED` that are about the final value
+STEP_FIGURES = ("overshoot_pct", "rise_time_s", "settling_time_s")
 
 
 class DivergenceWarning(RuntimeWarning):
@@ -218,7 +220,7 @@ def _one_signal(name, t, x, mid, last, third, period, own):
 
 
 def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, period: float | None = None,
-                 time_constant: float | None = None) -> Verdict:
+                 time_constant: float | None = None, steady_state: float | None = None) -> Verdict:
     """The :class:`Verdict` of a record: ``signals`` (name to array on ``t``) under ``inputs``.
 
     The record's middle and last thirds are compared, signal by signal. Constant inputs over the
@@ -242,7 +244,11 @@ def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, perio
     loop's linear part): a record that spans fewer than :data:`MIN_TIME_CONSTANTS` of it and is
     not settled is ``"too short to judge"`` (a response from rest grows like a power of ``t`` for
     the first few time constants, which looks like divergence to the envelopes); a record that
-    is not finite is diverging whatever its length.
+    is not finite is diverging whatever its length. ``steady_state``: the value ``y`` tends to, where
+    known (a linear loop's DC response; a loop whose integral action forces ``e = 0`` at every
+    equilibrium: the reference); a record whose last ``y`` is outside the :data:`SETTLE_BAND`
+    about it has not settled (``"still moving"``), however little its last third moves (a
+    fractional element's slow algebraic tail moves little over the record and far after it).
 
     Examples
     --------
@@ -277,6 +283,13 @@ def judge_record(t: np.ndarray, signals: dict, inputs: dict | None = None, perio
     rank = {"diverging": 3, "still moving": 2, "driven": 1, "settled": 0}
     state, rate, growth, residual, detail, name = max(
         judged, key=lambda j: (rank[j[0]], j[1] if not math.isnan(j[1]) else -math.inf))
+    if state == "settled" and steady_state is not None and "y" in signals and steady_state:
+        y_end = float(np.asarray(signals["y"], dtype=float)[-1])
+        off = abs(y_end - steady_state) / abs(steady_state)
+        if off > SETTLE_BAND:
+            state, name = "still moving", "y"
+            detail = (f"y ends {off:.2g} of the steady state {steady_state:.6g} away from it (band {SETTLE_BAND:g}), "
+                      f"though its last third moves little ({detail}): a slow tail")
     if time_constant is not None and state in ("diverging", "still moving") and math.isfinite(growth):
         tau = float(time_constant)
         span = float(t[-1] - t[0])
@@ -317,8 +330,10 @@ class LoopResponse:
 
     ``u`` is the plant input from the controller (without ``d``), ``v`` and ``w`` the element's
     input and output. The step metrics are properties with the definitions of python-control's
-    ``step_info`` (and MATLAB's ``stepinfo``), all about the final value ``final`` (the record's
-    last output, the steady state when the verdict is ``"settled"``): ``overshoot`` and
+    ``step_info`` (and MATLAB's ``stepinfo``), all about the final value ``final``: the loop's
+    ``steady_state`` where it is known (:meth:`Loop.step` of a linear loop: its exact DC response,
+    as ``step_info`` takes a system's ``dcgain()``; the paper's PID loop: the reference, which its
+    integrator enforces), else the record's last output (as ``step_info`` on data): ``overshoot`` and
     ``undershoot`` in percent of it, ``rise_time`` from 10 % to 90 % of it, ``settling_time``
     into the 2 % band about it for good, ``peak`` (``max|y|``) and ``peak_time``;
     ``tracking_error`` is the reference's last value minus ``final`` (what a loop without
@@ -358,6 +373,7 @@ class LoopResponse:
     final_state: tuple | None = field(default=None, repr=False)  # (x, element state) at t[-1]
     info: dict = field(default_factory=dict)
     verdict: Verdict | None = None
+    steady_state: float | None = None
 
     def __repr__(self) -> str:
         span = f"t = {self.t[0]:g} to {self.t[-1]:g} s, {self.t.size} samples" if self.t.size else "no samples"
@@ -367,9 +383,10 @@ class LoopResponse:
 
     @property
     def final(self) -> float:
-        """The final value the step metrics refer to: the record's last output (``step_info``'s
-        final value of a time series; the steady state when the verdict is ``"settled"``)."""
-        return float(self.y[-1])
+        """The final value the step metrics refer to: ``steady_state`` where known (``step_info``'s
+        ``dcgain()`` of a system, or its ``final_output``), else the record's last output
+        (``step_info``'s final value of a time series)."""
+        return float(self.steady_state) if self.steady_state is not None else float(self.y[-1])
 
     @property
     def reference(self) -> float:
@@ -428,10 +445,15 @@ class LoopResponse:
         """``max |u|``."""
         return float(np.max(np.abs(self.u)))
 
+    def _step_like(self) -> bool:
+        """Whether the record is a step response (constant inputs: :meth:`Loop.sine`'s and driven records are not)."""
+        return self.verdict is None or self.verdict.basis in ("constant inputs", "too short")
+
     def figures(self, window: tuple[float, float] | None = None) -> dict:
         """The record's numbers, whatever the verdict: the step metrics about the final value (overshoot and
         undershoot [%], rise and settling time [s], peak and peak time, the final value and the tracking
-        error), peak and RMS control, RMS and max error in ``window``.
+        error; NaN for a record that is not a step response, with a period or varying inputs), peak and RMS
+        control, RMS and max error in ``window``.
 
         Examples
         --------
@@ -445,17 +467,21 @@ class LoopResponse:
         te = self.t[sel]
         with np.errstate(over="ignore", invalid="ignore"):
             rms = lambda x, tt: float(np.sqrt(np.trapezoid(x**2, tt) / (tt[-1] - tt[0])))  # noqa: E731
-            return {"overshoot_pct": self.overshoot, "undershoot_pct": self.undershoot,
+            step = {"overshoot_pct": self.overshoot, "undershoot_pct": self.undershoot,
                     "rise_time_s": self.rise_time, "settling_time_s": self.settling_time, "peak": self.peak,
-                    "peak_time_s": self.peak_time, "final_value": self.final, "tracking_error": self.tracking_error,
-                    "peak_control": self.peak_control, "rms_control": rms(self.u, self.t), "rms_error": rms(err, te),
-                    "max_error": float(np.max(np.abs(err)))}
+                    "peak_time_s": self.peak_time, "final_value": self.final, "tracking_error": self.tracking_error}
+            if not self._step_like():
+                step = dict.fromkeys(step, math.nan)
+            return {**step, "peak_control": self.peak_control, "rms_control": rms(self.u, self.t),
+                    "rms_error": rms(err, te), "max_error": float(np.max(np.abs(err)))}
 
     def refined_figures(self) -> dict:
-        """The figures the step halving compares (:meth:`Loop.step`): overshoot, rise and settling time,
-        peak and RMS control, RMS and max error. (Undershoot, the tracking error and the peak time are
-        left out: the first two are 0 or rounding for most loops, where a relative change means nothing,
-        and the peak time jumps between two nearly equal peaks.)
+        """The figures the step halving compares (:meth:`Loop.step`): peak and RMS control, RMS and max error,
+        and, where the final value is the loop's (``steady_state`` known, or the record settled),
+        overshoot, rise and settling time. (The step metrics about the last sample of a record that is
+        still moving follow that sample's phase, not the time step's resolution; undershoot, the tracking
+        error and the peak time are left out: the first two are 0 or rounding for most loops, where a
+        relative change means nothing, and the peak time jumps between two nearly equal peaks.)
 
         Examples
         --------
@@ -464,7 +490,8 @@ class LoopResponse:
         ['max_error', 'overshoot_pct']
         """
         f = self.figures()
-        return {k: f[k] for k in REFINED}
+        trusted = self.steady_state is not None or self.verdict is None or self.verdict.settled
+        return {k: f[k] for k in REFINED if trusted or k not in STEP_FIGURES}
 
     def metrics(self, window: tuple[float, float] | None = None) -> dict:
         """:meth:`figures` with the verdict: ``"verdict"`` (the state), ``"verdict_rate_per_s"`` (the
@@ -535,7 +562,7 @@ def halve_until_converged(run, h: float, metrics, tol: float, refinements: int):
     for k in range(refinements + 1):
         fine = run(h / 2)
         m1, m2 = metrics(coarse), metrics(fine)
-        change = {key: relative_change(m1[key], m2[key]) for key in m1}
+        change = {key: relative_change(m1[key], m2[key]) for key in m1 if key in m2}  # the figures both compare
         converged = all(c <= tol for c in change.values())
         if converged or k == refinements:
             break
@@ -1200,6 +1227,28 @@ class Loop:
         lam = self.fastest_rate()
         return min(t_end / 2000, 0.02 / lam if lam else math.inf)
 
+    def dc_response(self, r: float = 1.0) -> float | None:
+        """The steady output ``y`` of a linear loop for the constant reference ``r`` (its DC gain times ``r``),
+        or ``None`` for a nonlinear loop or one that is not stable (no steady state to tend to).
+
+        Examples
+        --------
+        >>> import control as ct
+        >>> s = ct.tf("s")
+        >>> round(Loop(5 / (s**2 + 0.4 * s + 4), 1.0).dc_response(), 6)    # 5/(4 + 5)
+        0.555556
+        """
+        self._require_model("the time domain (simulation)")
+        if not self.is_linear:
+            return None
+        ri, yi = self.IN["r"], self.OUT["y"]
+        if not self.nx:
+            return float(self.Dz[yi, ri] * r)
+        if not np.all(np.linalg.eigvals(self.A).real < 0):
+            return None
+        x = np.linalg.solve(self.A, -self.B[:, ri] * r)
+        return float(self.Cz[yi] @ x + self.Dz[yi, ri] * r)
+
     def gain_mode_poles(self) -> np.ndarray | None:
         """The poles of the loop's linear part with the element at its gain mode, or ``None`` without one.
 
@@ -1259,7 +1308,7 @@ class Loop:
         return 1.0 / rho if rho > 0 and math.isfinite(rho) else None
 
     def _checked(self, make_signals, t_end: float, step: float | None, tol: float, refinements: int = 4,
-                 **options) -> LoopResponse:
+                 steady_state: float | None = None, **options) -> LoopResponse:
         """Simulate at ``h`` and ``h/2``; halve again (up to ``refinements`` times) until every figure
         changes by less than ``tol``; return the finer run with the record in ``step_refinement``
         (warning once if it diverges)."""
@@ -1276,14 +1325,16 @@ class Loop:
                 raise ValueError(f"step must be at most t_end/10 = {T / 10}; got {hh}")
             check_record_size(T, hh, count, (RECORD_FLOATS + 2 * self.nx) * 8, "the halved step", runs=1.5)
             t = np.arange(count) * hh
-            return self._simulate(t, **make_signals(t), **options)
+            res = self._simulate(t, **make_signals(t), **options)
+            res.steady_state = steady_state
+            return res
 
         fine, hf, change, converged = halve_until_converged(run, h, LoopResponse.refined_figures, tol, refinements)
         fine.step_refinement = {"step": hf, "compared_with_step": 2 * hf, "relative_change": change,
                                 "tolerance": tol, "converged": converged}
         # judged again against the loop's own time constant: growth from rest over a few of them is no divergence
         fine.verdict = judge_record(fine.t, {"y": fine.y, "u": fine.u}, make_signals(fine.t), options.get("period"),
-                                    time_constant=self.time_constant())
+                                    time_constant=self.time_constant(), steady_state=steady_state)
         warn_if_diverging(fine, stacklevel=3)
         return fine
 
@@ -1310,7 +1361,8 @@ class Loop:
         'still moving'
         """
         a = float(amplitude)
-        return self._checked(lambda t: {"r": np.full(t.shape, a)}, t_end, step, tol, **options)
+        return self._checked(lambda t: {"r": np.full(t.shape, a)}, t_end, step, tol,
+                             steady_state=self.dc_response(a) if self.is_linear else None, **options)
 
     def sine(self, omega: float, t_end: float, amplitude: float = 1.0, source: str = "r", step: float | None = None,
              tol: float = 1e-3, **options) -> LoopResponse:
