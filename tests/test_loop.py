@@ -233,3 +233,95 @@ def test_the_kept_discretization_is_the_computed_one():
     first[0][0, 0] += 1.0  # the caller's copy only
     assert np.array_equal(_discretize(loop.A, loop.B, h)[0], again[0])
     assert not np.array_equal(_discretize(loop.A, loop.B, 2 * h)[0], again[0])
+
+
+#: linear loops (plant in unit feedback behind a gain) and horizons where each has settled to < 1e-5
+STEP_INFO_LOOPS = {
+    "lightly damped, steady state 5/9": (5 / (s**2 + 0.4 * s + 4), 1.0, 80.0),
+    "type 1": (1 / (s * (s + 1)), 1.0, 30.0),
+    "non-minimum phase (undershoot)": ((1 - s) / ((s + 1) * (s + 2)), 1.0, 25.0),
+    "third order": (2 / (s + 1) ** 3, 1.0, 60.0),
+}
+
+
+@pytest.mark.parametrize("name", list(STEP_INFO_LOOPS))
+def test_step_metrics_are_python_controls_step_info(name):
+    """Overshoot, undershoot, rise time (10-90 %), settling time (2 %), peak and peak time about the steady state,
+    against control.step_info of the closed loop (its dcgain) on the response's own time grid: the same to the
+    sampling (step_info takes samples, higsym interpolates between them)."""
+    P, k, t_end = STEP_INFO_LOOPS[name]
+    res = Loop(P, k).step(t_end=t_end)
+    closed = ct.feedback(k * P, 1)
+    ref = ct.step_info(closed, T=res.t)
+    h = res.step
+    assert res.verdict.state == "settled"
+    assert res.final == pytest.approx(float(closed.dcgain()), rel=1e-12)
+    assert res.tracking_error == pytest.approx(1 - float(closed.dcgain()), abs=1e-12)
+    assert res.overshoot == pytest.approx(ref["Overshoot"], abs=1e-3)
+    assert res.undershoot == pytest.approx(ref["Undershoot"], abs=1e-3)
+    assert res.peak == pytest.approx(ref["Peak"], rel=1e-5)
+    assert abs(res.peak_time - ref["PeakTime"]) <= h
+    assert abs(res.rise_time - ref["RiseTime"]) <= 2 * h
+    assert 0 <= ref["SettlingTime"] - res.settling_time <= h
+    m = res.metrics()
+    assert m["overshoot_pct"] == res.overshoot and m["final_value"] == res.final and m["verdict"] == "settled"
+
+
+def test_the_lightly_damped_loop_reads_its_overshoot_about_the_steady_state():
+    """5/(s^2 + 0.4 s + 4) in unit feedback, 5/(s^2 + 0.4 s + 9): the closed form exp(-pi zeta/sqrt(1 - zeta^2))
+    = 81.07 % (zeta = 0.2/3) about the steady state 5/9, with the tracking error 4/9 beside it and a finite
+    settling time. python-control's step_info on its own default grid (0.14 s apart) reads 80.55 %: the peak
+    between its samples."""
+    res = Loop(5 / (s**2 + 0.4 * s + 4), 1.0).step(t_end=80.0)
+    zeta = 0.2 / 3
+    exact = 100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2))
+    assert res.overshoot == pytest.approx(exact, abs=1e-3)
+    coarse = ct.step_info(ct.feedback(5 / (s**2 + 0.4 * s + 4), 1))
+    assert 80.5 < coarse["Overshoot"] < res.overshoot  # step_info's default grid: below the peak
+    assert res.tracking_error == pytest.approx(4 / 9, rel=1e-9)
+    assert math.isfinite(res.settling_time) and abs(res.settling_time - coarse["SettlingTime"]) < 0.2
+
+
+def test_a_sampled_linear_loop_reads_step_info_on_its_samples():
+    """SampledLoop returns the same metrics, about the record's last sample (no steady state given)."""
+    from higsym.discrete import SampledLoop
+
+    res = SampledLoop(5 / (s**2 + 0.4 * s + 4), 1.0, T_s=0.01).step(80.0)
+    ref = ct.step_info(res.y, T=res.t)
+    assert res.overshoot == pytest.approx(ref["Overshoot"], abs=1e-6)
+    assert abs(res.rise_time - ref["RiseTime"]) <= 0.01 and 0 <= ref["SettlingTime"] - res.settling_time <= 0.01
+
+
+def test_records_too_large_are_refused_before_allocating():
+    loop = Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0))
+    with pytest.raises(ValueError, match=r"t_end = 1e\+09 s at the default step .* needs 5e\+10 samples, about .* GiB"):
+        loop.step(t_end=1e9)
+    with pytest.raises(ValueError, match=r"step = 1e-06 s needs"):
+        loop.sine(1.0, 1e6, step=1e-6)
+    from higsym.discrete import DiscreteHIGS, SampledLoop
+
+    with pytest.raises(ValueError, match=r"T_s = 0.001 s needs 1e\+12 samples"):
+        SampledLoop(1 / (s * (s + 1)), DiscreteHIGS(1.0, 1.0, 2.0, T_s=1e-3), T_s=1e-3).step(1e9)
+
+
+@pytest.mark.parametrize("where", ["plant", "pre", "post", "parallel", "element"])
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_non_finite_coefficients_are_refused_naming_the_part(where, bad):
+    parts = {"plant": 1 / (s * (s + 1)), "pre": 1.0, "post": 1.0, "parallel": 0.0}
+    element = HIGS(1.0, 2.0)
+    broken = ct.tf([1.0], [1.0, bad]) if where in ("plant", "element") else ct.ss([[bad]], [[1.0]], [[1.0]], [[0.0]])
+    if where == "element":
+        element = broken
+    else:
+        parts[where] = broken
+    with pytest.raises(ValueError, match=rf"^{where} must have finite coefficients; got {bad}"):
+        Loop(parts.pop("plant"), element, **parts)
+
+
+def test_a_sampled_loop_refuses_non_finite_coefficients():
+    from higsym.discrete import SampledLoop
+
+    with pytest.raises(ValueError, match="^plant must have finite coefficients; got nan in its denominator"):
+        SampledLoop(ct.tf([1.0], [1.0, math.nan, 1.0]), 1.0, T_s=0.01)
+    with pytest.raises(ValueError, match="^pre must have finite coefficients; got inf in its numerator"):
+        SampledLoop(1 / (s + 1), 1.0, T_s=0.01, pre=ct.tf([math.inf, 1.0], [1.0, 0.0], 0.01))

@@ -759,6 +759,8 @@ class Loop:
     OUT = {"e": 0, "v": 1, "u": 2, "y": 3, "w": 4}
 
     def __init__(self, plant, element, pre=None, post=None, parallel=None):
+        if is_linear_part(element) and not is_frd(element):  # before the wrapper does any algebra with it
+            _params.check_finite_part("element", element)
         self.element = as_element(element)
         parts = {"plant": plant, "pre": 1.0 if pre is None else pre, "post": 1.0 if post is None else post,
                  "parallel": 0.0 if parallel is None else parallel}
@@ -774,8 +776,6 @@ class Loop:
         self.linear_element = self.element.linear_part()
         if self.linear_element is not None and is_frd(self.linear_element):
             self.measured += ("element",)
-        elif self.linear_element is not None:
-            _params.check_finite_part("element", self.linear_element)
         if self.measured:
             self.k_d, self.nx = 0.0, 0
         else:
