@@ -169,3 +169,70 @@ def test_a_periodic_record_drifting_by_rounding_is_not_diverging():
     assert judge_record(t, {"u": drift}, period=np.pi).state == "settled"
     growing = np.sin(2 * t) + 1e-4 * np.exp(0.2 * t) * np.sin(2 * t)
     assert judge_record(t, {"u": growing}, period=np.pi).state == "diverging"
+
+
+HIGS_LOOP = Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0))  # LMI-certified; settles to 1 (the issue's witness)
+
+
+def test_the_certified_higs_loop_is_too_short_to_judge_at_one_second_and_settled_later():
+    """At t_end = 1 s (1.4 of its time constants, 1/sqrt(2) s: the gain mode's poles, s^2 + s + 2) the rise from
+    rest grows x2.45 from the middle third to the last: not evidence of divergence. No warning; the metrics are
+    the record's (finite), with the note. At 30 s: settled at 1, the metrics about it."""
+    assert HIGS_LOOP.time_constant() == pytest.approx(1 / math.sqrt(2), rel=1e-12)
+    poles = ct.poles(ct.feedback(2 / (s * (s + 1)), 1))
+    assert np.allclose(np.sort_complex(HIGS_LOOP.gain_mode_poles()), np.sort_complex(poles))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DivergenceWarning)
+        short = HIGS_LOOP.step(t_end=1.0)
+    m = short.metrics()
+    assert short.verdict.state == m["verdict"] == "too short to judge" and not short.verdict.diverging
+    assert "time constants" in m["verdict_note"] and "too short to judge" in repr(short)
+    assert all(math.isfinite(m[k]) for k in short.figures())
+    assert m["final_value"] == short.y[-1] and m["tracking_error"] == pytest.approx(1 - short.y[-1])
+    long_ = HIGS_LOOP.step(t_end=30.0)
+    assert long_.verdict.state == "settled" and abs(long_.tracking_error) < 1e-3
+    assert 0 < long_.settling_time < 20 and long_.overshoot > 0
+
+
+@pytest.mark.parametrize("t_end, state", [(3.0, "too short to judge"), (40.0, "diverging")])
+def test_a_truly_unstable_loop_is_diverging_over_enough_time_constants_at_its_pole(t_end, state):
+    """1/(s - 1) behind 0.5: the closed-loop pole at s = 0.5 (time constant 2 s); over 20 time constants the
+    envelope's fitted rate is the pole's, within 1 %; over 1.5 the record is too short to say."""
+    loop = Loop(1 / (s - 1), 0.5)
+    pole = float(np.max(ct.poles(ct.feedback(0.5 / (s - 1), 1)).real))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = loop.step(t_end)
+    assert res.verdict.state == state
+    assert any(w.category is DivergenceWarning for w in caught) == (state == "diverging")
+    assert abs(res.verdict.rate - pole) < 0.01 * pole
+
+
+def test_the_sampled_loops_are_judged_against_their_own_time_constants():
+    from higsym.discrete import DiscreteHIGS, SampledLoop
+
+    Ts = 1e-3
+    higs = SampledLoop(1 / (s * (s + 1)), DiscreteHIGS(1.0, 1.0, 2.0, T_s=Ts), T_s=Ts)
+    assert higs.time_constant() == pytest.approx(1 / math.sqrt(2), rel=1e-3)  # the continuous gain mode's
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DivergenceWarning)
+        short = higs.step(1.0)
+    assert short.verdict.state == "too short to judge" and math.isfinite(short.metrics()["overshoot_pct"])
+    assert higs.step(30.0).verdict.state == "settled"
+    T = 0.01
+    unstable = SampledLoop(1 / (s - 1), 0.5, T_s=T)
+    z = math.exp(T) - 0.5 * (math.exp(T) - 1)  # the ZOH loop's pole: y' = e^T y + (e^T - 1)*0.5*(1 - y)
+    with pytest.warns(DivergenceWarning):
+        res = unstable.step(40.0)
+    assert res.verdict.state == "diverging" and abs(res.verdict.rate - math.log(z) / T) < 0.01 * math.log(z) / T
+
+
+def test_growth_from_rest_needs_several_time_constants():
+    t = np.linspace(0, 20, 2001)
+    assert judge_record(t, {"y": t**3}).state == "diverging"  # the thirds alone: a power of t looks exponential
+    assert judge_record(t, {"y": t**3}, time_constant=10.0).state == "too short to judge"
+    assert judge_record(t, {"y": np.exp(t)}, time_constant=1.0).state == "diverging"
+    y_nan = np.exp(t)
+    y_nan[-5:] = np.nan
+    assert judge_record(t, {"y": y_nan}, time_constant=100.0).state == "diverging"  # not finite: whatever the length
+    assert judge_record(t, {"y": 1 - np.exp(-t)}, time_constant=100.0).state == "settled"
