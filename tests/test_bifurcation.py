@@ -18,7 +18,15 @@ import control as ct
 import numpy as np
 import pytest
 
-from higsym.bifurcation import Branch, PolynomialElement, continue_orbit, steady_states, subharmonic_orbit
+from higsym.bifurcation import (
+    STOP_REASONS,
+    Branch,
+    ContinuationWarning,
+    PolynomialElement,
+    continue_orbit,
+    steady_states,
+    subharmonic_orbit,
+)
 from higsym.loop import Loop, pid_loop
 from higsym.orbit import PeriodicOrbit, periodic_orbit
 
@@ -143,13 +151,21 @@ def test_steady_states_lists_both_orbits_in_the_tongue():
     assert periods == [(1, "unstable"), (2, "attracting")], r.summary()
 
 
-def test_branch_table_export(duffing_branch, tmp_path):
+def test_branch_table_export(duffing_branch, tmp_path, monkeypatch):
     b = duffing_branch
+    import csv
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)  # the CSV needs no pandas (no runtime extra installs it)
     b.write(tmp_path / "b.csv")
+    monkeypatch.undo()
     b.write(tmp_path / "b.json")
-    df = b.to_dataframe()
-    assert (df["kind"] == "fold").sum() == 2 and (df["kind"] == "point").sum() == b.omega.size
+    rows = list(csv.DictReader((tmp_path / "b.csv").open()))
+    assert [r["kind"] for r in rows].count("fold") == 2 and [r["kind"] for r in rows].count("point") == b.omega.size
     assert (tmp_path / "b.csv").read_text().startswith("kind,omega")
+    assert [float(r["omega"]) for r in rows if r["kind"] == "point"] == b.omega.tolist()  # round-trip repr digits
+    df = b.to_dataframe()
+    assert (df["kind"] == "fold").sum() == 2
     with pytest.raises(ValueError, match="path"):
         b.write(tmp_path / "b.txt")
     axes = b.plot()
@@ -294,7 +310,9 @@ def test_symmetry_breaking_pitchfork_of_the_double_well_oscillator():
     sqrt(omega - omega_pf): the pair +-S_0)."""
     loop = Loop(1 / (s**2 + 0.2 * s + 1), PolynomialElement(c3=1.0), parallel=-2.0)
     o = loop.periodic_orbit(1.0, source="d", samples=128, starts=("df",), all_starts=False, symmetry="half-wave")
-    b = continue_orbit(o, 0.84, ds=0.05, ds_max=0.1, stability=True, max_points=25)
+    with pytest.warns(ContinuationWarning, match="short of omega_stop = 0.84: left the interval at the start"):
+        b = continue_orbit(o, 0.84, ds=0.05, ds_max=0.1, stability=True, max_points=25)  # it folds back past 1
+    assert b.stop_reason == "left the interval at the start" and b.omega[0] == 1.0 > b.omega[-1] > b.omega.min() > 0.84
     assert b.symmetric and [e.kind for e in b.events][:2] == ["pitchfork", "fold"]
     pf, fold = b.events[0], b.events[1]
     assert abs(pf.multiplier - 1) < 1e-3 and pf.tolerance < 1e-5 and fold.omega < pf.omega
@@ -308,7 +326,8 @@ def test_symmetry_breaking_pitchfork_of_the_double_well_oscillator():
                           harmonics={"v": V}, t=np.zeros(0), signals={}, mode=np.zeros(0), half_wave_symmetric=False)
     asym = periodic_orbit(loop, sym.omega, source="d", samples=128, starts=(start,), all_starts=False, fallback=False)
     assert not asym.half_wave_symmetric and abs(asym.mean("e")) > 1e-2
-    a = continue_orbit(asym, 0.8, ds=0.01, ds_max=0.02, max_points=40)
+    with pytest.warns(ContinuationWarning, match="left the interval at the start"):  # it turns at the pitchfork
+        a = continue_orbit(asym, 0.8, ds=0.01, ds_max=0.02, max_points=40)
     turn = [e for e in a.events if e.kind == "fold"]  # omega(s) is least where the pair meets the symmetric branch
     assert len(turn) == 1 and abs(turn[0].omega - pf.omega) < 1e-4 * pf.omega
     m, w = a.mean(), a.omega
@@ -328,3 +347,24 @@ def test_a_subharmonic_of_a_non_odd_element_is_not_sought_half_wave_symmetric():
     o = subharmonic_orbit(loop, 2.8, 3, source="d", amplitude=0.5, samples=192)
     assert not o.half_wave_symmetric and o.residual < 1e-11 and abs(o.harmonics["v"][0]) > 1e-4
     assert subharmonic_orbit(duffing(), 3.0, 3, source="d", samples=192).half_wave_symmetric
+
+
+def test_continuation_says_why_it_stopped_and_warns_short_of_omega_stop(duffing_branch):
+    b = duffing_branch
+    assert b.stop_reason == "reached omega_stop" and b.stop_reason in STOP_REASONS
+    assert b.omega[-1] <= 4.0 and "stopped: reached omega_stop" in repr(b)
+    o = duffing().periodic_orbit(1.2, source="d", samples=64, starts=("df",), all_starts=False)
+    with pytest.warns(ContinuationWarning, match=r"stopped at omega = 1\.\d+ rad/s, short of omega_stop = 1000: "
+                                                 r"max_points"):
+        short = continue_orbit(o, 1000.0, max_points=10)
+    assert short.stop_reason == "max_points" and short.omega.size == 10 and short.omega[-1] < 2.0
+    text = repr(short)
+    assert len(text.splitlines()) <= 10 and "10 points" in text and "max_points" in text
+
+
+def test_branch_repr_is_a_short_summary(duffing_branch):
+    text = repr(duffing_branch)
+    lines = text.splitlines()
+    assert len(lines) <= 10 and f"{duffing_branch.omega.size} points" in lines[0]
+    assert "2 events: fold at 3.12786, fold at 1.92469" in text and "attracting" in text and "largest |mu|" in text
+    assert repr(Branch(symmetric=False)) == "Branch(symmetric=False, no points)"
