@@ -99,3 +99,17 @@ def test_bad_input():
                          ({"alpha": 0.5, "step": 0}, "step"), ({"alpha": 0.5, "t_end": 1e-5}, "step")]:
         with pytest.raises(ValueError, match=word):
             step_response(**kwargs)
+
+
+def test_a_slow_fractional_tail_is_still_moving_not_settled_with_an_infinite_settling_time():
+    """alpha = 0.4, projection form, ideal PD: y(0.05 s) = 0.975, 2.5 % short of the steady state 1 that the
+    integrator enforces, while its last third moves 0.1 % of its range. It was "settled" with settling time inf;
+    it is still moving (a longer record, run independently here, is still creeping up to 1), and every settled
+    row has a finite settling time."""
+    r = step_response(0.4, 0.05, DEFAULT_STEP, variant="projection")
+    assert r.final == 1.0 and r.verdict.state == "still moving" and math.isinf(r.settling_time)
+    assert 0.97 < r.y[-1] < 0.98 and "steady state" in r.verdict.detail
+    longer = step_response(0.4, 0.2, 4e-6, variant="projection")
+    assert r.y[-1] < longer.y[-1] < 1.0 and longer.y[-1] > longer.y[int(0.75 * longer.y.size)]
+    settled = step_response(1.0, 0.05, DEFAULT_STEP)
+    assert settled.verdict.state == "settled" and math.isfinite(settled.settling_time)

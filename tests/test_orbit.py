@@ -329,3 +329,29 @@ def test_odd_elements_keep_the_half_wave_path_and_the_check_agrees(monkeypatch):
     checked = periodic_orbit(loop, 1000.0, samples=512, all_starts=False)
     assert said.half_wave_symmetric and checked.half_wave_symmetric and said.start == checked.start == "df"
     assert np.array_equal(said.harmonics["v"], checked.harmonics["v"])
+
+
+def test_closed_loop_hosidf_warns_when_the_gain_mode_loop_is_unstable():
+    """Loop(1/(s - 1), HIGS, pre=0.1): with the HIGS at its gain k_h = 1 the loop 0.1/(s - 1) in unit feedback
+    has its pole at s = 0.9 (python-control); closed_loop_hosidf says so unless stability was asked. A stable
+    gain-mode loop (s^2 + s + 4) gives no warning (the suite's error::RuntimeWarning would fail it)."""
+    from higsym.orbit import UnstableLoopWarning
+
+    s = ct.tf("s")
+    unstable = Loop(1 / (s - 1), HIGS(1.0, 1.0), pre=0.1)
+    pole = complex(ct.poles(ct.feedback(0.1 / (s - 1), 1))[0])
+    assert np.allclose(unstable.gain_mode_poles(), [pole]) and pole.real == pytest.approx(0.9)
+    with pytest.warns(UnstableLoopWarning, match=r"pole at s = 0\.9"):
+        closed_loop_hosidf(unstable, [0.5], n_max=5, progress=False)
+    stable = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0)
+    assert np.allclose(np.sort_complex(stable.gain_mode_poles()),
+                       np.sort_complex(ct.poles(ct.feedback(4 / (s * (s + 1)), 1))))
+    closed_loop_hosidf(stable, [0.5], n_max=5, progress=False)
+
+
+def test_orbit_stability_repr_is_a_short_summary():
+    s = ct.tf("s")
+    st = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).periodic_orbit(0.5, all_starts=False).stability()
+    text = repr(st)
+    assert len(text.splitlines()) <= 10 and text.startswith(f"OrbitStability({st.verdict}: largest |mu| ")
+    assert f"leading multiplier {complex(st.multipliers[0]):.6g}" in text and f"{len(st.multipliers)} multipliers" in text
