@@ -354,4 +354,5 @@ def test_orbit_stability_repr_is_a_short_summary():
     st = Loop(1 / (s * (s + 1)), HIGS(1, 2), pre=2.0).periodic_orbit(0.5, all_starts=False).stability()
     text = repr(st)
     assert len(text.splitlines()) <= 10 and text.startswith(f"OrbitStability({st.verdict}: largest |mu| ")
-    assert f"leading multiplier {complex(st.multipliers[0]):.6g}" in text and f"{len(st.multipliers)} multipliers" in text
+    assert f"leading multiplier {complex(st.multipliers[0]):.6g}" in text
+    assert f"{len(st.multipliers)} multipliers" in text

@@ -1418,6 +1418,7 @@ def check_on_orbit(orbit: PeriodicOrbit, steps_per_period: tuple = (4000, 8000, 
                         memory_change=memory_change)
 
 
-__all__ = ["EVENT_KINDS", "STOP_REASONS", "ContinuationWarning", "SUBHARMONIC_BELOW", "SUBHARMONIC_SETTLE", "PolynomialElement", "Branch", "BranchEvent",
+__all__ = ["EVENT_KINDS", "STOP_REASONS", "ContinuationWarning",
+           "SUBHARMONIC_BELOW", "SUBHARMONIC_SETTLE", "PolynomialElement", "Branch", "BranchEvent",
            "continue_orbit", "SubharmonicOrbit", "subharmonic_orbit", "SteadyState", "SteadyStates", "steady_states",
            "OnOrbitCheck", "check_on_orbit"]
