@@ -325,3 +325,17 @@ def test_a_sampled_loop_refuses_non_finite_coefficients():
         SampledLoop(ct.tf([1.0], [1.0, math.nan, 1.0]), 1.0, T_s=0.01)
     with pytest.raises(ValueError, match="^pre must have finite coefficients; got inf in its numerator"):
         SampledLoop(1 / (s + 1), 1.0, T_s=0.01, pre=ct.tf([math.inf, 1.0], [1.0, 0.0], 0.01))
+
+
+def test_a_given_steady_state_is_what_the_metrics_refer_to():
+    """The HIGS loop (a type-1 plant: e = 0 at rest) given its steady state 1, as step_info's final_output: the same
+    overshoot as step_info on the record with final_output=1; at 6 s it ends outside the band: still moving."""
+    loop = Loop(1 / (s * (s + 1)), HIGS(1.0, 2.0))
+    res = loop.step(t_end=30.0, steady_state=1.0)
+    ref = ct.step_info(res.y, T=res.t, final_output=1.0)
+    assert res.final == 1.0 and res.overshoot == pytest.approx(ref["Overshoot"], abs=1e-9)
+    assert res.verdict.state == "settled" and 0 <= ref["SettlingTime"] - res.settling_time <= res.step
+    early = loop.step(t_end=6.0, steady_state=1.0)
+    assert early.verdict.state == "still moving" and abs(early.y[-1] - 1) > 0.02
+    with pytest.raises(ValueError, match="steady_state"):
+        loop.step(t_end=6.0, steady_state=math.nan)

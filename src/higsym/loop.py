@@ -1339,7 +1339,7 @@ class Loop:
         return fine
 
     def step(self, t_end: float, amplitude: float = 1.0, step: float | None = None, tol: float = 1e-3,
-             **options) -> LoopResponse:
+             steady_state: float | None = None, **options) -> LoopResponse:
         """The response to ``r = amplitude`` from ``t = 0`` (a step from rest), the step chosen by halving.
 
         Starting from :meth:`default_step` (or ``step``), the step is halved until halving it
@@ -1347,6 +1347,10 @@ class Loop:
         holds the steps compared, the relative changes and whether they are within ``tol``.
         ``result.verdict`` says whether the loop settled within ``t_end`` (:class:`Verdict`); a
         diverging loop warns (:class:`DivergenceWarning`) and its ``metrics()`` are NaN.
+        ``steady_state``: the output the loop tends to, if known (``step_info``'s ``final_output``;
+        e.g. ``amplitude`` for a loop whose integral action forces ``e = 0`` at rest): the step
+        metrics are about it and ``"settled"`` needs the record to end inside its 2 % band. By
+        default a linear loop's exact DC response (:meth:`dc_response`), else the last sample.
 
         Examples
         --------
@@ -1361,8 +1365,12 @@ class Loop:
         'still moving'
         """
         a = float(amplitude)
-        return self._checked(lambda t: {"r": np.full(t.shape, a)}, t_end, step, tol,
-                             steady_state=self.dc_response(a) if self.is_linear else None, **options)
+        if steady_state is None:
+            steady_state = self.dc_response(a) if self.is_linear else None
+        else:
+            steady_state = _params.check_finite_scalar("steady_state", steady_state)
+        return self._checked(lambda t: {"r": np.full(t.shape, a)}, t_end, step, tol, steady_state=steady_state,
+                             **options)
 
     def sine(self, omega: float, t_end: float, amplitude: float = 1.0, source: str = "r", step: float | None = None,
              tol: float = 1e-3, **options) -> LoopResponse:
