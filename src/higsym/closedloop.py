@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from . import _params
-from .loop import LoopResponse, halve_until_converged, pid_loop
+from .loop import LoopResponse, halve_until_converged, judge_record, pid_loop
 from .model import ALPHAS
 
 OMEGA_C = 200 * math.pi
@@ -86,7 +86,11 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
 
     A :class:`~higsym.loop.LoopResponse` (the one step-response result: ``overshoot``,
     ``rise_time``, ``settling_time``, ``peak_control``, ``metrics()``; ``u`` the plant input, ``w``
-    the generalized HIGS's output), with ``info = {"alpha", "variant", "omega_f"}``.
+    the generalized HIGS's output), with ``info = {"alpha", "variant", "omega_f"}``. Its steady state
+    is the reference 1 (at an equilibrium the integrator behind H stops, so ``H``'s output and
+    with it ``v = e`` are 0): the metrics are about it, and the verdict is ``"settled"`` only
+    with ``y`` inside the 2 % band about it at ``t_end`` (the fractional elements' slow tails
+    leave some loops outside it at 0.05 s: ``"still moving"``).
 
     Parameters
     ----------
@@ -128,6 +132,11 @@ def step_response(alpha: Any, t_end: Any = 0.05, step: Any = DEFAULT_STEP,
     loop = pid_loop(a, omega_f=omega_f, omega_c=p.omega_c, k_h=p.k_h, omega_r=p.omega_r)
     r = loop.simulate(np.arange(count) * h, r=1.0, variant=variant, memory=memory, hold=hold)
     r.info = {"alpha": a, "variant": variant, "omega_f": omega_f}
+    # the steady state is the reference: at an equilibrium the integrator behind H stops, so H's output is 0,
+    # which a HIGS (of any alpha) has at a constant input only for v = 0, and v = e at rest (the PD)
+    r.steady_state = 1.0
+    r.verdict = judge_record(r.t, {"y": r.y, "u": r.u}, {"r": r.r}, time_constant=loop.time_constant(),
+                             steady_state=1.0)
     return r
 
 
@@ -156,7 +165,7 @@ def convergence_study(alpha: Any, step: float = DEFAULT_STEP, t_end: float = 0.0
 
     Examples
     --------
-    >>> c = convergence_study(1.0, step=1e-5, t_end=0.01)
+    >>> c = convergence_study(1.0, step=1e-5, t_end=0.05)
     >>> bool(c["overshoot_change"] < 1e-4)
     True
     """
@@ -217,8 +226,13 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     Starts at :data:`DEFAULT_STEP` (ideal PD) or :func:`proper_pd_step`; at most ``refinements``
     halvings; the row reports the changes at the last halving and whether they are within ``tol``
     (``converged``: the time step's refinement), and the loop's own verdict on the finer run
-    (``verdict``, ``verdict_rate_per_s``: :class:`higsym.loop.Verdict`). A diverging loop's
-    metrics are NaN in the row (they are not results); ``"still moving"`` keeps them, flagged.
+    (``verdict``, ``verdict_rate_per_s``: :class:`higsym.loop.Verdict`). The step metrics are
+    python-control's ``step_info``'s, about the final value (:class:`higsym.loop.LoopResponse`):
+    ``overshoot_pct``, ``undershoot_pct``, ``rise_time_s`` (10-90 %), ``settling_time_s`` (2 %
+    band), ``peak``, ``peak_time_s``, with ``final_value`` (the steady state, 1) and
+    ``tracking_error`` (0 then). A diverging loop's metrics are NaN in the row (they are not
+    results); ``"still moving"`` keeps them, flagged (a fractional element's slow tail leaves
+    ``y(0.05 s)`` 0.975 for alpha = 0.4 in the projection form: still moving, no settling time).
 
     Examples
     --------
@@ -230,7 +244,6 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     """
     wf = None if omega_f is None else float(omega_f)
     h = DEFAULT_STEP if wf is None else proper_pd_step(wf)
-    # relative_change is 0 where both settling times are inf (not settled within t_end at either step)
     fine, hf, change, converged = halve_until_converged(
         lambda hh: step_response(alpha, t_end, hh, params, variant=variant, omega_f=wf), h, _compared, tol,
         refinements)
@@ -238,8 +251,10 @@ def converged_response(alpha: Any, variant: str = "paper", omega_f: Any = None, 
     shown = (lambda x: math.nan) if v.diverging else (lambda x: x)  # noqa: E731 - a diverging loop's are no results
     return {"alpha": float(alpha), "variant": variant,
             "pd": "ideal" if wf is None else f"{wf / params.omega_t:g} omega_t", "step_s": hf,
-            "overshoot_pct": shown(fine.overshoot), "rise_time_s": shown(fine.rise_time),
-            "settling_time_s": shown(fine.settling_time), "peak_control": shown(fine.peak_control),
+            "overshoot_pct": shown(fine.overshoot), "undershoot_pct": shown(fine.undershoot),
+            "rise_time_s": shown(fine.rise_time), "settling_time_s": shown(fine.settling_time),
+            "peak": shown(fine.peak), "peak_time_s": shown(fine.peak_time), "final_value": shown(fine.final),
+            "tracking_error": shown(fine.tracking_error), "peak_control": shown(fine.peak_control),
             "overshoot_change": change["overshoot"], "settling_time_change": change["settling_time"],
             "converged": converged, "verdict": v.state, "verdict_rate_per_s": v.rate}
 
