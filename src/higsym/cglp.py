@@ -658,7 +658,7 @@ def pid_comparison(names=None, t_end: float = 0.05, step: float = 2e-6, frequenc
     rows = []
     for n in names:
         loop, what = loops[n]
-        r = loop.step(t_end, step=step, tol=tol)
+        r = loop.step(t_end, step=step, tol=tol, steady_state=1.0)  # the PID loop's integral action: y -> r
         rate, jump = _control_rate(r.t, r.u)
         ref = r.step_refinement
         row = {"loop": n, "overshoot_pct": r.overshoot, "settling_time_s": r.settling_time,

@@ -1179,7 +1179,7 @@ class Loop:
             out = _rows_matmul(X, Cz.T) + known_z + np.outer(w, Dz[:, IN["w"]])
         xf = X[-1].copy() if N else x
         y, u = out[:, o["y"]], out[:, o["u"]]
-        verdict = judge_record(t, {"y": y, "u": u}, sig, period)
+        verdict = judge_record(t, {"y": y, "u": u}, sig, period, time_constant=self.time_constant())
         return LoopResponse(t=t, r=sig["r"], y=y, u=u, e=out[:, o["e"]], v=out[:, o["v"]], w=out[:, o["w"]],
                             mode=mode, step=h, final_state=(xf, state), verdict=verdict)
 
