@@ -1,11 +1,16 @@
-"""Speed and accuracy benchmarks: ``python benchmarks/run.py [--quick]`` prints a table.
+"""Speed and accuracy benchmarks: ``python benchmarks/run.py`` prints a table (``--quick``: the fast rows only).
 
+``--markdown docs/performance.md`` also writes the table as the documentation's performance page, with the
+machine, the library versions and the calibration (numpy's sin and cos of 1e6 values) it was measured with.
 Not part of the test run; the tests assert correctness, this measures.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
+import os
+import platform
 import statistics
 import subprocess
 import sys
@@ -229,10 +234,41 @@ def bench_architectures() -> list[tuple[str, str]]:
     return rows
 
 
+def _machine() -> list[str]:
+    import scipy
+
+    import higsym
+
+    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")),
+               platform.processor() or platform.machine()) if os.path.exists("/proc/cpuinfo") else platform.machine()
+    return [f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}",
+            f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
+            f"mpmath {mpmath.__version__}, higsym {higsym.__version__}",
+            f"calibration: numpy's sin and cos of 1e6 values in {calibration() * 1e3:.1f} ms (best of 5)"]
+
+
+def markdown(rows, machine: list[str], quick: bool) -> str:
+    """The performance page: what was measured, on what, and the table."""
+    command = "python benchmarks/run.py" + (" --quick" if quick else "") + " --markdown docs/performance.md"
+    lines = ["# Performance", "",
+             f"Measured by `{command}` (from the clone's root) on {datetime.date.today().isoformat()}; the page is",
+             "written by that command, so re-running it on your machine gives your figures. Machines differ by",
+             "several times: compare the calibration line before the absolute figures. The topic pages give the",
+             "figures of their own benchmarks (`benchmarks/*.py`) next to what they measure.", ""]
+    lines += [f"- {m}" for m in machine]
+    lines += ["", "| benchmark | result |", "| --- | --- |"]
+    lines += [f"| {name.strip()} | {value.replace('|', '&#124;')} |" for name, value in rows]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--quick", action="store_true", help="skip the slower rows")
+    p.add_argument("--markdown", metavar="PATH", help="also write the table as a Markdown page (docs/performance.md)")
     ns = p.parse_args(argv)
+    machine = _machine()
+    for m in machine:
+        print(m)
     rows = [bench_import(), bench_derivation(), *bench_float64(), bench_mp(), bench_gamma()]
     if not ns.quick:
         rows.append(bench_accuracy())
@@ -246,6 +282,10 @@ def main(argv=None) -> int:
     print(f"{'-' * width}-|-------")
     for name, value in rows:
         print(f"{name.ljust(width)} | {value}")
+    if ns.markdown:
+        from pathlib import Path
+
+        Path(ns.markdown).write_text(markdown(rows, machine, ns.quick))
     return 0
 
 
