@@ -132,7 +132,7 @@ def test_period_doubling_and_the_subharmonic_born_there():
     t = np.arange(20 * M + 1) * (T2 / M)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        res = loop.simulate(t, d=0.5 * np.sin(w * t), x0=sub._linear_state(0.0))
+        res = loop.simulate(t, d=0.5 * np.sin(w * t), x0=sub.linear_state(0.0))
     Y = np.fft.rfft(res.y[-M - 1:-1]) / M
     scale = abs(sub.harmonics["y"][1])
     assert np.max(np.abs(Y[:8] - sub.harmonics["y"][:8])) < 1e-5 * scale
@@ -237,7 +237,7 @@ def test_infinite_periodic_past_of_a_memory_is_the_limit_of_long_histories():
     derivative or to the value's increments). Their difference falls as H**(alpha - 2) (by 2**-1.32 = 0.40 a
     doubling) and Richardson's extrapolation in H takes it to the kernel's and the extrapolation's error; the
     compressed memory fed the input with its mean from rest falls only as H**(alpha - 1) (0.80 a doubling)."""
-    from higsym.bifurcation import _lump_slow_modes, _set_periodic_past
+    from higsym.orbits.periodmap import SLOW_MODES
     from higsym.timedomain.memory import CompressedMemory, FullMemory
 
     nu, M = 0.68, 128
@@ -251,14 +251,14 @@ def test_infinite_periodic_past_of_a_memory_is_the_limit_of_long_histories():
         return np.stack([np.diff(out[:, 0]), out[1:, 1]])
 
     cm = CompressedMemory(nu, 0.0, h, 400 * M)
-    _lump_slow_modes(cm, T)
+    cm.lump_slow_modes(T, SLOW_MODES)
     for j in range(7 * M):
         cm.push(x[j % M])
     q = [cm.ring[cm.local]]
     for j in range(M):
         cm.push(x[j % M])
         q.append(cm.ring[cm.local])
-    _set_periodic_past(cm, np.array(q))
+    cm.set_periodic_past(np.array(q))
     H0, K0 = cm.H.copy(), cm.K.copy()
     past = period(cm, x)
     assert np.max(np.abs(cm.H - H0) / np.maximum(np.abs(H0), 1e-300)) < 1e-12  # a period later: the same states

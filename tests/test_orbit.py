@@ -10,9 +10,11 @@ import numpy as np
 import pytest
 
 from higsym import HIGS, FractionalHIGS, GeneralizedHIGS, ParallelHIGS
-from higsym import orbit as orbit_module
 from higsym.loop import Loop, pid_loop
 from higsym.orbit import OrbitError, closed_loop_hosidf, periodic_orbit, verify_orbit
+from higsym.orbits import solver as solver_module
+from higsym.orbits import starts as starts_module
+from higsym.orbits import sweep as sweep_module
 
 s = ct.tf("s")
 
@@ -150,14 +152,14 @@ def test_closed_loop_hosidf_runs_on_an_executor_and_reports_failures(monkeypatch
     chunked = closed_loop_hosidf(loop, w, n_max=11, chunk=2, progress=False)  # started from the neighbour's orbit
     assert np.allclose(chunked.S, serial.S, rtol=0, atol=1e-10)
 
-    real = orbit_module.periodic_orbit
+    real = sweep_module.periodic_orbit
 
     def failing(loop, omega, **kw):
         if omega == 0.5:
             raise OrbitError("no periodic orbit found at omega = 0.5: test")
         return real(loop, omega, **kw)
 
-    monkeypatch.setattr(orbit_module, "periodic_orbit", failing)
+    monkeypatch.setattr(sweep_module, "periodic_orbit", failing)
     r = closed_loop_hosidf(loop, w, n_max=11, progress=False)
     assert set(r.failures) == {0.5} and np.all(np.isnan(r.S[:, 1])) and np.all(np.isfinite(r.S[:, [0, 2]]))
     assert r.to_frd(1).omega.size == 2
@@ -239,14 +241,14 @@ def test_chord_steps_and_gmres_give_the_orbit_of_the_full_newton(monkeypatch, al
     loop = pid_loop(alpha)
     n = np.arange(1, 52, 2)
     fast = loop.periodic_orbit(omega, starts=("df",), all_starts=False)
-    lh = orbit_module._LoopHarmonics(loop, omega, 2048, "r", 1.0)
+    lh = solver_module.LoopHarmonics(loop, omega, 2048, "r", 1.0)
     pm = loop.element.periodic(omega, 2048, "paper")
     info = {}
-    orbit_module._newton(pm, lh, orbit_module._start(loop, lh, pm, "df"), 1e-12, 30, info=info)
+    solver_module.newton(pm, lh, starts_module.orbit_start(loop, lh, pm, "df"), 1e-12, 30, info=info)
     steps = len(fast.history) - 1
     assert info["reason"] == "converged" and info["jacobians"] < steps  # chord steps were taken
-    monkeypatch.setattr(orbit_module, "CHORD_RATIO", 0.0)  # never a chord step
-    monkeypatch.setattr(orbit_module, "DIRECT", 10**9)  # always the dense factorization
+    monkeypatch.setattr(solver_module, "CHORD_RATIO", 0.0)  # never a chord step
+    monkeypatch.setattr(solver_module, "DIRECT", 10**9)  # always the dense factorization
     full = loop.periodic_orbit(omega, starts=("df",), all_starts=False)
     S_fast, S_full = fast.hosidf("e", n), full.hosidf("e", n)
     assert fast.residual <= 1e-12 and full.residual <= 1e-12

@@ -148,9 +148,9 @@ def test_an_unstable_orbit_is_flagged_and_a_simulation_leaves_it():
     o = loop.periodic_orbit(0.3)
     st = o.stability()
     assert st.verdict == "unstable" and st.largest > 1.2
-    x0, state = o.state(o._integrator_midpoint())
+    x0, state = o.state(o.integrator_midpoint())
     T = 2 * math.pi / 0.3
-    t = o.t[o._integrator_midpoint()] + np.arange(6 * 400 + 1) * (T / 400)
+    t = o.t[o.integrator_midpoint()] + np.arange(6 * 400 + 1) * (T / 400)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         res = loop.simulate(t, r=np.sin(0.3 * t), x0=x0, element_state=state)
@@ -170,18 +170,18 @@ def test_memory_multipliers_are_counted_out_of_a_dense_bare_spectrum():
     """Each exponential of the compressed kernel gives two multipliers next to its bare mode, the local window
     some next to 0; a loop multiplier inside the bare modes' range (where each real value is near some bare mode)
     is the one left over."""
-    from higsym.orbit import _memory_multipliers
+    from higsym.orbits.stability import memory_multipliers
 
     T = 2 * math.pi / 75.0
     bare = np.exp(-np.geomspace(1e-8, 1e4, 120) * T)
     loop = np.array([0.931, 0.0044, -2.3e-5, 0.5 + 0.2j, 0.5 - 0.2j])
     memory = np.concatenate([bare, bare + 0.02 * (1 - bare) * bare, np.full(30, 1e-12)])
     mu = np.concatenate([memory, loop])
-    own = _memory_multipliers(mu, bare, memory.size, 1e-4)
+    own = memory_multipliers(mu, bare, memory.size, 1e-4)
     assert sorted(mu[~own].tolist(), key=abs) == sorted(loop.tolist(), key=abs)
     # a multiplier just outside the unit circle, among the memory's crowding at 1, is the loop's
     mu = np.concatenate([mu, [1 + 2e-4]])
-    own = _memory_multipliers(mu, bare, memory.size, 1e-4)
+    own = memory_multipliers(mu, bare, memory.size, 1e-4)
     assert not own[-1] and np.count_nonzero(~own) == loop.size + 1
 
 
@@ -225,7 +225,7 @@ def test_alpha_one_floquet_multipliers_are_the_decay_of_a_simulation_started_nex
     o = periodic_orbit(loop, BAND, samples=2048, all_starts=False)
     st = o.stability()
     assert st.verdict == "attracting" and 0.9 < st.largest < 0.99
-    idx = o._integrator_midpoint()
+    idx = o.integrator_midpoint()
     x0, state = o.state(idx)
     T, M, P = 2 * math.pi / BAND, 2000, 16
     t = o.t[idx] + np.arange(P * M + 1) * (T / M)

@@ -23,8 +23,9 @@ from .timedomain.simulator import simulate
 _LAZY = {
     "Loop": "loop", "LoopResponse": "loop", "DivergenceWarning": "loop", "circle_criterion": "loop",
     "hosidf_frd": "loop", "pid_loop": "loop",
-    "periodic_orbit": "orbit", "closed_loop_hosidf": "orbit", "verify_orbit": "orbit", "OrbitError": "orbit",
-    "continue_orbit": "bifurcation", "steady_states": "bifurcation", "subharmonic_orbit": "bifurcation",
+    "periodic_orbit": "orbits.orbit", "closed_loop_hosidf": "orbits.sweep", "verify_orbit": "orbits.checks",
+    "OrbitError": "orbits.solver", "continue_orbit": "orbits.continuation", "steady_states": "orbits.subharmonic",
+    "subharmonic_orbit": "orbits.subharmonic",
     "certify": "certificates", "lmi_certificate": "certificates",
     "CgLp": "cglp", "reset_cglp": "cglp", "higs_cglp": "cglp",
     "DiscreteHIGS": "discrete", "DiscreteGeneralizedHIGS": "discrete", "SampledLoop": "discrete",

@@ -33,6 +33,7 @@ integrators into the paper's PID loop (:func:`higsym.loop.pid_loop`).
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -44,7 +45,15 @@ from . import _params
 from ._io import atomic_write
 from ._plotting import new_axes
 from .architectures import GeneralizedHIGS
-from .element import ElementBase, Sector, check_element
+from .element import (
+    ElementBase,
+    Sector,
+    check_element,
+    joined_memories,
+    joined_periodic_past,
+    joined_state,
+    load_joined_state,
+)
 from .linear import control
 from .loop import Loop, pid_loop
 from .periodic import FilteredPeriodicMap
@@ -138,6 +147,23 @@ class _ResetLeadRunner:
     def state(self) -> dict:
         return {"x": self.x, "lead": self.z}
 
+    def state_vector(self) -> np.ndarray:
+        """``(x, z, v)``: the reset state, the lead's and the input at the last sample (``v`` NaN before the first)."""
+        return np.array([self.x, self.z, math.nan if self.v is None else self.v])
+
+    def load_state(self, vector) -> None:
+        """Set ``(x, z, v)`` (:meth:`state_vector`)."""
+        v = np.asarray(vector, dtype=float)
+        if v.shape != (3,):
+            raise ValueError(f"vector must hold 3 numbers (x, z, v of the reset lead runner); got shape {v.shape}")
+        self.x, self.z, self.v = float(v[0]), float(v[1]), None if math.isnan(v[2]) else float(v[2])
+
+    def copy(self) -> "_ResetLeadRunner":
+        """An independent runner in the same state."""
+        new = copy.copy(self)
+        new.jumps = list(self.jumps)
+        return new
+
 
 class _LeadRunner:
     """Any core's runner followed by the lead ``a*w + (1 - a)*LP(w)`` (``LP = 1/(1 + s/omega_f)``,
@@ -175,6 +201,29 @@ class _LeadRunner:
         state = dict(self.core.state())
         state["lead"] = self.lp.y
         return state
+
+    def state_vector(self) -> np.ndarray:
+        """The core's state, the lead's (``y``, ``x``), then the core's memories'
+        (:func:`~higsym.element.joined_state`)."""
+        return joined_state((self.core, self.lp))
+
+    def load_state(self, vector) -> None:
+        """Set the core's and the lead's states."""
+        load_joined_state((self.core, self.lp), vector)
+
+    def copy(self) -> "_LeadRunner":
+        """An independent runner in the same state."""
+        new = copy.copy(self)
+        new.core, new.lp = self.core.copy(), self.lp.copy()
+        return new
+
+    def memories(self) -> tuple:
+        """The core's compressed fractional memories."""
+        return joined_memories((self.core, self.lp))
+
+    def set_periodic_past(self, records: list) -> list:
+        """The core's memories set to their inputs' infinite periodic past."""
+        return joined_periodic_past((self.core, self.lp), records)
 
 
 class CgLp(ElementBase):

@@ -13,6 +13,7 @@ The core may be any element (a user's own too).
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -20,7 +21,15 @@ from typing import Any
 import numpy as np
 
 from . import _params
-from .element import ElementBase, Sector, check_element
+from .element import (
+    ElementBase,
+    Sector,
+    check_element,
+    joined_memories,
+    joined_periodic_past,
+    joined_state,
+    load_joined_state,
+)
 from .periodic import FilteredPeriodicMap
 from .timedomain import _kernels as K
 from .timedomain.blocks import C_GAIN, C_H, C_WEIGHT, Block, drive
@@ -161,6 +170,31 @@ class CompositeRunner:
         if not K.ENABLED or self.kernel_block() is None:
             return None
         return drive(self.kernel_block, feed, first=self if self.j == 0 else None)
+
+    def state_vector(self) -> np.ndarray:
+        """The core's, the filter after it's and the parallel filter's states, then their memories'
+        (:func:`~higsym.element.joined_state`)."""
+        return joined_state((self.core, self.after, self.parallel))
+
+    def load_state(self, vector) -> None:
+        """Set the parts' states (:func:`~higsym.element.load_joined_state`)."""
+        load_joined_state((self.core, self.after, self.parallel), vector)
+
+    def copy(self) -> "CompositeRunner":
+        """An independent runner in the same state (each part copied)."""
+        new = copy.copy(self)
+        new.core = self.core.copy()
+        new.after = self.after.copy() if self.after is not None else None
+        new.parallel = self.parallel.copy() if self.parallel is not None else None
+        return new
+
+    def memories(self) -> tuple:
+        """The parts' compressed fractional memories, in order (core, after, parallel)."""
+        return joined_memories((self.core, self.after, self.parallel))
+
+    def set_periodic_past(self, records: list) -> list:
+        """Each part's memories set to their inputs' infinite periodic past (one record a memory)."""
+        return joined_periodic_past((self.core, self.after, self.parallel), records)
 
     def state(self) -> dict:
         """The core's state and the order-1 filters' outputs (``"after"``, ``"parallel"``)."""

@@ -59,18 +59,19 @@ True
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any
 
 import numpy as np
 
 from . import _params
-from .element import ElementBase, Sector
+from .element import ElementBase, Sector, joined_memories, joined_periodic_past, joined_state, load_joined_state
 from .frd import is_frd
 from .linear import control, is_number
 from .loop import LoopResponse, check_record_size, judge_record, pid_loop, warn_if_diverging
 from .timedomain.filters import StreamingLowPass
-from .timedomain.memory import MEMORIES, make_memory
+from .timedomain.memory import MEMORIES, CompressedMemory, make_memory
 
 MODES = (2, 3)
 INTEGRATIONS = ("trapezoidal", "euler")
@@ -452,6 +453,29 @@ class _FilteredRunner:
     def state(self) -> dict:
         return self.core.state()
 
+    def state_vector(self) -> np.ndarray:
+        """The core's and the filter's states, then their memories' (:func:`~higsym.element.joined_state`)."""
+        return joined_state((self.core, self.filter))
+
+    def load_state(self, vector) -> None:
+        """Set the core's and the filter's states."""
+        load_joined_state((self.core, self.filter), vector)
+
+    def copy(self) -> "_FilteredRunner":
+        """An independent runner in the same state."""
+        new = copy.copy(self)
+        new.core = self.core.copy()
+        new.filter = self.filter.copy() if self.filter is not None else None
+        return new
+
+    def memories(self) -> tuple:
+        """The core's and the filter's compressed fractional memories."""
+        return joined_memories((self.core, self.filter))
+
+    def set_periodic_past(self, records: list) -> list:
+        """The memories set to their inputs' infinite periodic past."""
+        return joined_periodic_past((self.core, self.filter), records)
+
 
 class DiscreteRunner:
     """:class:`DiscreteHIGS` sample by sample (its :meth:`~DiscreteHIGS.runner`).
@@ -504,6 +528,49 @@ class DiscreteRunner:
     def state(self) -> dict:
         """``{"u", "e", "mode"}`` at the last sample."""
         return {"u": self.u, "e": self.e_prev, "mode": self._mode}
+
+    def state_vector(self) -> np.ndarray:
+        """``(u, e)`` at the last sample; for ``alpha < 1`` then the memory term ``J`` and the memory's states.
+        The mode and the sample count are kept by :meth:`copy`, left by :meth:`load_state`.
+
+        Examples
+        --------
+        >>> r = DiscreteHIGS(0.5, 10.0, 1.0, T_s=0.01).runner(0.01, 50)
+        >>> _ = [r.step(1.0) for _ in range(30)]
+        >>> c = r.copy()
+        >>> c.load_state(np.zeros(r.state_vector().size)); c.load_state(r.state_vector())
+        >>> c.step(0.5) == r.step(0.5)
+        True
+        """
+        own = np.array([self.u, self.e_prev] + ([self.J] if self.memory is not None else []))
+        return own if self.memory is None else np.concatenate([own, self.memory.state_vector()])
+
+    def load_state(self, vector) -> None:
+        """Set the state in :meth:`state_vector`'s layout."""
+        v = np.asarray(vector, dtype=float)
+        size = self.state_vector().size
+        if v.shape != (size,):
+            raise ValueError(f"vector must hold {size} numbers (DiscreteRunner.state_vector); got shape {v.shape}")
+        self.u, self.e_prev = float(v[0]), float(v[1])
+        if self.memory is not None:
+            self.J = float(v[2])
+            self.memory.load_state(v[3:])
+
+    def copy(self) -> "DiscreteRunner":
+        """An independent runner in the same state."""
+        new = copy.copy(self)
+        new.memory = self.memory.copy() if self.memory is not None else None
+        return new
+
+    def memories(self) -> tuple:
+        """The compressed fractional memory (none for ``alpha = 1`` or a full memory)."""
+        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
+
+    def set_periodic_past(self, records: list) -> list:
+        """The memory set to its input's infinite periodic past, the memory term ``J`` moved with it."""
+        dH, dK = self.memory.set_periodic_past(records[0])
+        self.J += self.el.omega_h * float(self.memory.w_far @ dH)
+        return [(dH, dK)]
 
 
 # --- sampled loops ---------------------------------------------------------------------------------

@@ -90,6 +90,14 @@ class Runner(Protocol):
     ``runner(..., state=...)`` takes back); ``passed`` the weight of an impulse at ``t[0]`` that
     the element passes on to its output (0 for all but a static gain).
 
+    The explicit state (:data:`STATE_METHODS`, optional: every built-in runner has it; the orbits'
+    period maps need it, :func:`check_state_contract`): ``state_vector()`` the runner's finite state
+    as a float array (its own states first, then its fractional memories'), ``load_state(vector)``
+    sets it (what the vector leaves out, such as sample counters and tolerances' scales, is kept),
+    ``copy()`` an independent runner in the same state. A runner with a compressed fractional memory
+    also names it: ``memories()`` (default: none) and ``set_periodic_past(records)``, the memories set
+    to the infinite periodic past of their inputs (docs/your_own_element.md).
+
     Examples
     --------
     >>> from higsym import HIGS
@@ -105,6 +113,128 @@ class Runner(Protocol):
     def step(self, v: float) -> float: ...
 
     def state(self) -> dict: ...
+
+
+#: the methods of a runner's explicit state (:class:`Runner`), on which the orbits' period maps are built
+STATE_METHODS = ("state_vector", "load_state", "copy")
+
+
+def check_state_contract(runner, purpose: str = "the period map of an orbit"):
+    """``runner`` if it has the explicit state (:data:`STATE_METHODS`); else a ``TypeError`` naming what it lacks.
+
+    Examples
+    --------
+    >>> from higsym import HIGS
+    >>> r = HIGS().runner(1e-3, 10)
+    >>> check_state_contract(r) is r
+    True
+    >>> check_state_contract(object())  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    TypeError: the runner object lacks state_vector, load_state, copy, which the period map of an orbit needs ...
+    """
+    missing = [name for name in STATE_METHODS if not callable(getattr(runner, name, None))]
+    if missing:
+        raise TypeError(
+            f"the runner {type(runner).__name__} lacks {', '.join(missing)}, which {purpose} needs (the explicit "
+            f"state of higsym.element.Runner, docs/your_own_element.md). Without them the loop still simulates, "
+            f"its periodic orbits and closed-loop HOSIDFs are solved, and an orbit of an element without "
+            f"fractional memory still has its Floquet multipliers (through state() and runner(state=...)); "
+            f"the stability of an orbit with fractional memory and check_on_orbit need them")
+    return runner
+
+
+def runner_memories(runner) -> tuple:
+    """The compressed fractional memories a runner names (``runner.memories()``; none when it has no such method).
+
+    Examples
+    --------
+    >>> from higsym import FractionalHIGS
+    >>> len(runner_memories(FractionalHIGS(0.5, 1, 1).runner(1e-2, 100))), runner_memories(object())
+    (1, ())
+    """
+    memories = getattr(runner, "memories", None)
+    return tuple(memories()) if callable(memories) else ()
+
+
+def _memory_size(part) -> int:
+    return sum(int(m.state_vector().size) for m in runner_memories(part))
+
+
+def joined_state(parts) -> np.ndarray:
+    """The explicit state of a runner made of ``parts`` (runners or filters, ``None`` skipped): every part's own
+    states in order, then every part's memories' states in order (the layout of :class:`Runner`'s
+    ``state_vector``).
+
+    Examples
+    --------
+    >>> from higsym.timedomain.filters import StreamingLowPass
+    >>> joined_state([StreamingLowPass(1.0, 1.0, 0.1, 10), None]).tolist()
+    [0.0, 0.0]
+    """
+    own, memory = [], []
+    for part in parts:
+        if part is None:
+            continue
+        v = np.asarray(check_state_contract(part).state_vector(), dtype=float)
+        m = _memory_size(part)
+        own.append(v[:v.size - m])
+        memory.append(v[v.size - m:])
+    return np.concatenate(own + memory) if own else np.zeros(0)
+
+
+def load_joined_state(parts, vector) -> None:
+    """Each of ``parts`` set from its share of ``vector`` (the layout of :func:`joined_state`).
+
+    Examples
+    --------
+    >>> from higsym.timedomain.filters import StreamingLowPass
+    >>> f = StreamingLowPass(1.0, 1.0, 0.1, 10)
+    >>> load_joined_state([f], [2.0, 1.0]); f.y
+    2.0
+    """
+    parts = [p for p in parts if p is not None]
+    v = np.asarray(vector, dtype=float)
+    sizes = [(np.asarray(p.state_vector()).size, _memory_size(p)) for p in parts]
+    total = sum(n for n, _ in sizes)
+    if v.shape != (total,):
+        raise ValueError(f"vector must hold {total} numbers (the runner's state_vector); got shape {v.shape}")
+    own_at, memory_at = 0, sum(n - m for n, m in sizes)
+    for part, (n, m) in zip(parts, sizes):
+        part.load_state(np.concatenate([v[own_at:own_at + n - m], v[memory_at:memory_at + m]]))
+        own_at, memory_at = own_at + n - m, memory_at + m
+
+
+def joined_memories(parts) -> tuple:
+    """The memories of ``parts`` in order (``None`` skipped; :func:`runner_memories` of each).
+
+    Examples
+    --------
+    >>> from higsym.timedomain.filters import StreamingLowPass
+    >>> len(joined_memories([StreamingLowPass(0.5, 1.0, 0.1, 10), None, StreamingLowPass(1.0, 1.0, 0.1, 10)]))
+    1
+    """
+    return tuple(m for p in parts if p is not None for m in runner_memories(p))
+
+
+def joined_periodic_past(parts, records: list) -> list:
+    """``set_periodic_past`` of each of ``parts`` that has memories, with its share of ``records`` (one per memory,
+    in :func:`joined_memories`' order); the changes ``[(dH, dK), ...]`` in the same order.
+
+    Examples
+    --------
+    >>> from higsym.timedomain.filters import StreamingLowPass
+    >>> f = StreamingLowPass(0.5, 1.0, 0.1, 100)
+    >>> [dH.size == f.memory.E.size for dH, dK in joined_periodic_past([None, f], [np.zeros(5)])]
+    [True]
+    """
+    changes, at = [], 0
+    for part in parts:
+        count = len(runner_memories(part)) if part is not None else 0
+        if count:
+            changes += part.set_periodic_past(records[at:at + count])
+            at += count
+    return changes
 
 
 @runtime_checkable
@@ -306,6 +436,19 @@ class StaticRunner:
         """No state."""
         return {}
 
+    def state_vector(self) -> np.ndarray:
+        """No state: an empty vector."""
+        return np.zeros(0)
+
+    def load_state(self, vector) -> None:
+        """No state: ``vector`` must be empty."""
+        if np.size(vector):
+            raise ValueError(f"vector must be empty (a static runner has no state); got {np.size(vector)} numbers")
+
+    def copy(self) -> "StaticRunner":
+        """The same function, a runner of its own."""
+        return StaticRunner(self.f)
+
 
 def simulated_harmonics(element: Element, omega: float, n_max: int, **options):
     """``N_n``, ``n = 1..n_max``, of any element from its simulated periodic steady state (route 3).
@@ -326,5 +469,6 @@ def simulated_harmonics(element: Element, omega: float, n_max: int, **options):
     return check_element(element).simulated_harmonics(omega, n_max, **options)
 
 
-__all__ = ["Element", "ElementBase", "MEMBERS", "REQUIRED", "Runner", "Sector", "StaticRunner", "check_element",
-           "run", "simulated_harmonics"]
+__all__ = ["Element", "ElementBase", "MEMBERS", "REQUIRED", "Runner", "STATE_METHODS", "Sector", "StaticRunner",
+           "check_element", "check_state_contract", "joined_memories", "joined_periodic_past", "joined_state",
+           "load_joined_state", "run", "runner_memories", "simulated_harmonics"]

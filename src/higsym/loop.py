@@ -54,12 +54,13 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.optimize import minimize_scalar
 
-from . import _params, orbit
+from . import _params, orbits
 from ._plotting import new_axes
 from .architectures import GeneralizedHIGS
 from .element import check_element
 from .frd import ModelNeeded, check_frd, coarse_near, is_frd, refuse_time_domain, winding_number
 from .linear import LinearElement, as_state_space, control, describe, evaluate, evaluate_with_error, is_linear_part
+from .orbits.system import LinearSystem
 from .response import frequency_response
 from .timedomain.blocks import LoopFeed, feedback
 from .timedomain.memory import MEMORIES
@@ -778,6 +779,7 @@ class Loop:
             self.measured += ("element",)
         if self.measured:
             self.k_d, self.nx = 0.0, 0
+            self.linear_system = LinearSystem.unmodelled(self.IN, self.OUT)
         else:
             self._build()
 
@@ -862,6 +864,8 @@ class Loop:
         self.Cz, self.Dz = Minv @ Nx, Minv @ Ni
         self.A = Ax + Bz @ self.Cz
         self.B = Bi + Bz @ self.Dz
+        #: the linear parts as one typed object for the orbit code (higsym.orbits.system.LinearSystem)
+        self.linear_system = LinearSystem.of(self.A, self.B, self.Cz, self.Dz, self.IN, self.OUT)
         # (rounding of the inverse leaves ~1e-16 where a part has no feedthrough: compare to the matrix's scale)
         if not self.is_linear and abs(self.Dz[v, wi]) > 1e-12 * max(1.0, float(np.max(np.abs(self.Dz)))):
             raise ValueError("the element sees its own output without delay (pre, plant and post all have direct "
@@ -960,8 +964,9 @@ class Loop:
     def linear_system_seen_by_element(self):
         """``G`` with ``v = -G*w`` when ``r = d = noise = 0``: the loop seen by the element (a StateSpace)."""
         self._require_model("a state-space form of the loop")
-        vi, wi = self.OUT["v"], self.IN["w"]
-        return control().ss(self.A, self.B[:, [wi]], -self.Cz[[vi], :], -self.Dz[[vi]][:, [wi]])
+        ls = self.linear_system
+        vi, wi = ls.OUT["v"], ls.IN["w"]
+        return control().ss(ls.A, ls.B[:, [wi]], -ls.Cz[[vi], :], -ls.Dz[[vi]][:, [wi]])
 
     def periodic_orbit(self, omega: float, source: str = "r", **options):
         """The exact periodic steady state for ``sin(omega*t)`` in ``source``: :func:`higsym.orbit.periodic_orbit`.
@@ -972,9 +977,9 @@ class Loop:
         if self.measured and "symmetry" not in options:
             options["symmetry"] = "half-wave"
         try:
-            return orbit.periodic_orbit(self, omega, source, **options)
+            return orbits.periodic_orbit(self, omega, source, **options)
         except ModelNeeded as exc:  # the solver's fallback start simulates the loop: not from data
-            raise orbit.OrbitError(f"no periodic orbit found at omega = {omega} from the frequency-domain starts "
+            raise orbits.OrbitError(f"no periodic orbit found at omega = {omega} from the frequency-domain starts "
                                    f"{options.get('starts', ('df', 'gain', 'integrator'))}; the solver's fallback "
                                    f"(the loop simulated from rest) needs a model: {exc}") from exc
 
@@ -999,7 +1004,7 @@ class Loop:
         """
         if self.measured:
             return self._measured_closed_loop_hosidf(omega, n_max, source, **options)
-        return orbit.closed_loop_hosidf(self, omega, n_max, source, **options)
+        return orbits.closed_loop_hosidf(self, omega, n_max, source, **options)
 
     def _measured_closed_loop_hosidf(self, omega, n_max=101, source="r", amplitude=1.0, samples=None,
                                      variant="paper", starts=("df", "gain", "integrator"), base="incremental",
@@ -1028,38 +1033,18 @@ class Loop:
         if auto and isinstance(n_max, (int, np.integer)) and not isinstance(n_max, bool) and n_max > samples // 4:
             n_max = samples // 4  # the highest harmonic a balance with these samples reports
         _params.check_integer("n_max", n_max, 1, samples // 4)
-        ns = np.arange(1, int(n_max) + 1, 2)
-        notes = {}
-        keys = dict(source=source, amplitude=amplitude, samples=samples, variant=variant)
-        rows, previous, failures = [], None, {}
-        for x in w:
-            pred = orbit.describing_function_prediction(self, float(x), base=base, n_max=int(n_max), **keys)
-            tried = tuple(starts) if previous is None else (previous, *starts)
-            try:
-                found = self.periodic_orbit(float(x), starts=tried, all_starts=all_starts, **keys)
-            except orbit.OrbitError as exc:
-                nan = np.full(ns.size, np.nan + 0j)
-                rows.append((nan, nan, nan, pred, 0, 0))
-                failures[float(x)], previous = str(exc), None
-                continue
-            previous = found
+
+        def note(found, x: float) -> str:
             share = _uncovered_share(found, samples)
-            notes[float(x)] = (f"harmonics up to k = {samples // 2} of omega (k*omega <= {samples // 2 * x:.6g} rad/s; "
-                               f"the data reach {top:.6g} rad/s) in the balance; the harmonics above n = "
-                               f"{samples // 4} hold an estimated {share:.2g} of the error's RMS (the top octave's "
-                               "share: it bounds the rest if |S_n| falls at least as 1/n beyond); "
-                               + _harmonics_bound(self, float(x), samples))
-            rows.append((found.hosidf("e", ns), found.hosidf("y", ns), found.hosidf("u", ns), pred, found.iterations,
-                         1 + len(found.alternatives)))
-        cols = list(zip(*rows))
-        stack = [np.stack(c, axis=1) for c in cols[:3]]
-        return orbit.ClosedLoopHOSIDF(loop=self, source=source, variant=variant, amplitude=float(amplitude),
-                                      samples=samples, base=base, omega=w, n=ns, e=stack[0], y=stack[1], u=stack[2],
-                                      e_df=np.stack([p["e"] for p in cols[3]], axis=1),
-                                      y_df=np.stack([p["y"] for p in cols[3]], axis=1),
-                                      u_df=np.stack([p["u"] for p in cols[3]], axis=1),
-                                      iterations=np.array(cols[4]), orbits_found=np.array(cols[5]), failures=failures,
-                                      notes=notes)
+            return (f"harmonics up to k = {samples // 2} of omega (k*omega <= {samples // 2 * x:.6g} rad/s; "
+                    f"the data reach {top:.6g} rad/s) in the balance; the harmonics above n = "
+                    f"{samples // 4} hold an estimated {share:.2g} of the error's RMS (the top octave's "
+                    "share: it bounds the rest if |S_n| falls at least as 1/n beyond); "
+                    + _harmonics_bound(self, x, samples))
+
+        return orbits.measured_closed_loop_hosidf(self, w, int(n_max), samples, note, source=source,
+                                                  amplitude=amplitude, variant=variant, starts=starts, base=base,
+                                                  all_starts=all_starts)
 
     # -- time domain ----------------------------------------------------------------------------
 

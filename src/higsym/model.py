@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -159,6 +160,32 @@ class HIGSRunner:
     def state(self) -> dict:
         """``{"u": the output at the last sample}``."""
         return {"u": self.stepper.u}
+
+    def state_vector(self) -> np.ndarray:
+        """The stepper's finite state (:meth:`~higsym.timedomain.stepper.Stepper.state_vector`)."""
+        return self.stepper.state_vector()
+
+    def load_state(self, vector) -> None:
+        """Set the stepper's state (:meth:`~higsym.timedomain.stepper.Stepper.load_state`)."""
+        self.stepper.load_state(vector)
+
+    def copy(self) -> "HIGSRunner":
+        """An independent runner in the same state."""
+        new = copy.copy(self)
+        new.stepper = self.stepper.copy()
+        new.step = new.stepper.step
+        if hasattr(new.stepper, "run_loop"):
+            new.run_loop = new.stepper.run_loop
+        return new
+
+    def memories(self) -> tuple:
+        """The stepper's compressed fractional memory (none for ``alpha`` 0 or 1)."""
+        return self.stepper.memories()
+
+    def set_periodic_past(self, records: list) -> list:
+        """The stepper's memory set to its input's infinite periodic past
+        (:meth:`~higsym.timedomain.stepper.Stepper.set_periodic_past`)."""
+        return self.stepper.set_periodic_past(records)
 
 
 #: the orders alpha of the paper's figures, tables and PID example (Sections III and IV)

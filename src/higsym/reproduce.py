@@ -61,7 +61,7 @@ from ._params import check_integer
 from ._version import __version__
 from .closedloop import PIDParameters, proper_pd_step
 from .model import ALPHAS, FractionalHIGS
-from .orbit import _blas_libraries, _blas_threads
+from .orbits.blas import blas_libraries, blas_threads
 from .tables import harmonic_table, simple_table
 from .verification import combine, verify_point
 
@@ -503,7 +503,7 @@ def _one_blas_thread() -> None:
     """A worker's set-up (:data:`BLAS_THREADS`): this process's BLAS and, through the environment, that of the
     kernels it starts for the notebooks."""
     os.environ["OPENBLAS_NUM_THREADS"] = os.environ["OMP_NUM_THREADS"] = str(BLAS_THREADS)
-    for setter in _blas_libraries():
+    for setter in blas_libraries():
         setter(BLAS_THREADS)
 
 
@@ -630,7 +630,7 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
     ver_jobs: list = []
     nb_jobs: list = []
     reset_job = None
-    blas = _blas_threads(BLAS_THREADS)  # this thread's figures and tables, as in the workers
+    blas = blas_threads(BLAS_THREADS)  # this thread's figures and tables, as in the workers
     blas.__enter__()
     try:
         errata_job = None

@@ -29,6 +29,7 @@ without bound: ``|gamma_r*E| < 1`` is also the rate at which the steady state at
 
 from __future__ import annotations
 
+import copy
 import importlib
 import math
 from typing import Any
@@ -149,6 +150,35 @@ class ResetRunner:
     def state(self) -> dict:
         """``{"x": x}``, the state after the last sample."""
         return {"x": self.x}
+
+    def state_vector(self) -> np.ndarray:
+        """``(x, v)``: the state and the input at the last sample (``v`` NaN before the first sample). The last
+        step's jumps (for :meth:`amend`) and the count of resets are kept by :meth:`copy`, left by
+        :meth:`load_state`.
+
+        Examples
+        --------
+        >>> r = ResetRunner(0.0, 0.0, 1.0, 0.5)
+        >>> _ = [r.step(v) for v in (1.0, 1.0)]
+        >>> c = r.copy()
+        >>> c.load_state([9.0, 9.0]); c.load_state(r.state_vector())
+        >>> c.step(-1.0) == r.step(-1.0), r.state_vector().tolist()
+        (True, [-0.125, -1.0])
+        """
+        return np.array([self.x, math.nan if self.v is None else self.v])
+
+    def load_state(self, vector) -> None:
+        """Set ``(x, v)`` (:meth:`state_vector`; ``v`` NaN: no sample taken yet)."""
+        v = np.asarray(vector, dtype=float)
+        if v.shape != (2,):
+            raise ValueError(f"vector must hold 2 numbers (x, v: ResetRunner.state_vector); got shape {v.shape}")
+        self.x, self.v = float(v[0]), None if math.isnan(v[1]) else float(v[1])
+
+    def copy(self) -> "ResetRunner":
+        """An independent runner in the same state."""
+        new = copy.copy(self)
+        new.jumps = list(self.jumps)
+        return new
 
     def kernel_core(self, block) -> bool:
         """Lay the runner out as the core of a fused sample loop (:class:`higsym.timedomain.blocks.Block`)."""

@@ -9,11 +9,13 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from .._params import check_causal, check_fraction, check_positive_scalar
 from . import blocks
-from .memory import FullMemory, make_memory
+from .memory import CompressedMemory, FullMemory, make_memory
 from .operators import fft_convolve, hat_weights, product_weights
 
 
@@ -92,6 +94,52 @@ class StreamingLowPass:
             self.y = self._E * self.y + self._a * self.x + self._b * x
         self.started, self.x = True, x
         return self.y
+
+    def state_vector(self) -> np.ndarray:
+        """The filter's finite state: ``(y, x)``, the output and input at the last sample, for order 1; the
+        compressed memory's (:meth:`~higsym.timedomain.memory.CompressedMemory.state_vector`) for a fractional
+        order; nothing for order 0.
+
+        Examples
+        --------
+        >>> f = StreamingLowPass(1.0, 2.0, 0.01, 10)
+        >>> _ = [f.push(1.0) for _ in range(3)]
+        >>> g = f.copy()
+        >>> g.load_state([0.0, 0.0]); g.load_state(f.state_vector())
+        >>> g.push(0.5) == f.push(0.5)
+        True
+        """
+        if self.memory is not None:
+            return self.memory.state_vector()
+        return np.array([self.y, self.x]) if self.order == 1 else np.zeros(0)
+
+    def load_state(self, vector) -> None:
+        """Set the state in :meth:`state_vector`'s layout (whether a sample was taken is kept)."""
+        v = np.asarray(vector, dtype=float)
+        if self.memory is not None:
+            self.memory.load_state(v)
+            return
+        size = 2 if self.order == 1 else 0
+        if v.shape != (size,):
+            raise ValueError(f"vector must hold {size} numbers (StreamingLowPass.state_vector of order "
+                             f"{self.order}); got shape {v.shape}")
+        if size:
+            self.y, self.x = float(v[0]), float(v[1])
+
+    def copy(self) -> "StreamingLowPass":
+        """An independent filter in the same state."""
+        new = copy.copy(self)
+        new.memory = self.memory.copy() if self.memory is not None else None
+        return new
+
+    def memories(self) -> tuple:
+        """The fractional memory whose states are :meth:`state_vector` (none for order 0 or 1)."""
+        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
+
+    def set_periodic_past(self, records: list) -> list:
+        """The memory set to the infinite periodic past of its input (``records[0]``, as
+        :meth:`~higsym.timedomain.memory.CompressedMemory.set_periodic_past`); returns ``[(dH, dK)]``."""
+        return [self.memory.set_periodic_past(records[0])] if self.memories() else []
 
     def kernel_filter(self):
         """``(code, array)`` for a fused sample loop (:mod:`higsym.timedomain.blocks`): the order-1 state as a

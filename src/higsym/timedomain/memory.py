@@ -21,6 +21,7 @@ both memories below are exact for that interpolant up to the stated error.
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 
@@ -79,6 +80,16 @@ class _Memory:
     def x0(self, value: float) -> None:
         self._buf[_kernels.M_X0] = value
 
+    def copy(self):
+        """An independent memory in the same state (its own buffer; the next pushes of both agree bit for bit)."""
+        new = copy.copy(self)
+        new._buf = self._buf.copy()
+        new._views()
+        return new
+
+    def _views(self) -> None:  # pragma: no cover - each memory names its own views
+        raise NotImplementedError
+
     def kernel(self, tau: float) -> float:
         if tau <= 0:
             return math.inf
@@ -101,10 +112,34 @@ class FullMemory(_Memory):
         steps = check_integer("steps", steps, 2)
         super().__init__(nu, decay, h, steps, 0, scale, steps, 0, 5 * steps, compiled)
         A, B = product_weights(self.nu, self.decay, self.h, self.steps)
-        self.x, self.slope, self.A_all, self.c_all, self.tail = _kernels.python(_kernels.full_views)(self._buf)
+        self._views()
         self.A_all[:] = A * self.scale
         self.c_all[:] = hat_weights(A, B) * self.scale
         self.tail[:] = (A - B) * self.scale
+
+    def _views(self) -> None:
+        self.x, self.slope, self.A_all, self.c_all, self.tail = _kernels.python(_kernels.full_views)(self._buf)
+
+    def state_vector(self) -> np.ndarray:
+        """The samples and slopes taken so far (``x`` then ``slope``, each ``steps`` long: the whole history).
+
+        Examples
+        --------
+        >>> m = FullMemory(0.5, 0.0, 0.01, 4)
+        >>> _ = m.push(1.0)
+        >>> m.state_vector().tolist()
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        """
+        return np.concatenate([self.x, self.slope])
+
+    def load_state(self, vector) -> None:
+        """Set the history from :meth:`state_vector`'s layout (the sample count ``j`` is kept)."""
+        v = np.asarray(vector, dtype=float)
+        n = self.x.size
+        if v.shape != (2 * n,):
+            raise ValueError(f"vector must hold {2 * n} numbers (FullMemory.state_vector); got shape {v.shape}")
+        self.x[:], self.slope[:] = v[:n], v[n:]
+        self.x0 = float(self.x[0])
 
     def push(self, value: float) -> tuple[float, float]:
         """Take ``x(t_j)`` for the next ``j``; return ``(value, derivative)`` of the memory at ``t_j``."""
@@ -211,15 +246,119 @@ class CompressedMemory(_Memory):
         phi1 = np.where(small, 1 - z / 2 + z * z / 6, -np.expm1(-zs) / zs)
         psi = np.where(small, 0.5 - z / 6 + z * z / 24, (zs + np.expm1(-zs)) / (zs * zs))
         A, B = self.A, self.B
-        # every array a view into the state buffer: H, K the exponentials' states, ring the local window
-        (self.A, self.B, self.E, self.a, self.b, self.c, self.w_far, self.H, self.K, self.ring,
-         self.ring_slope) = _kernels.python(_kernels.compressed_views)(self._buf)
+        self._views()
         self.A[:], self.B[:] = A, B
         self.E[:] = E
         self.a[:], self.b[:] = self.h * (phi1 - psi), self.h * psi  # H <- E*H + a*x_k + b*x_{k+1}
         self.c[:] = self.h * phi1  # K <- E*K + c*slope_k
         self.w_far[:] = w * np.exp(-mu * local * self.h) * self.scale
         self.cw = hat_weights(self.A[:local].copy(), self.B[:local].copy())  # local value weights (lags < local)
+
+    def _views(self) -> None:
+        # every array a view into the state buffer: H, K the exponentials' states, ring the local window
+        (self.A, self.B, self.E, self.a, self.b, self.c, self.w_far, self.H, self.K, self.ring,
+         self.ring_slope) = _kernels.python(_kernels.compressed_views)(self._buf)
+
+    @property
+    def state_size(self) -> int:
+        """The length of :meth:`state_vector`."""
+        return 2 * (self.E.size - 1) + self.ring.size + self.ring_slope.size
+
+    def state_vector(self) -> np.ndarray:
+        """The memory's finite state: the exponentials' ``H[1:]``, ``K[1:]`` (all but the lumped rate-0 node
+        ``H[0]``, ``K[0]``, the history beyond the horizon, which does not decay), the local window ``ring``
+        and its slopes ``ring_slope``. The rate-0 node, the first sample ``x0`` and the count ``j`` are the
+        memory's context: :meth:`copy` keeps them, :meth:`load_state` leaves them.
+
+        Examples
+        --------
+        >>> m = CompressedMemory(0.5, 0.0, 0.01, 100)
+        >>> for x in np.sin(np.arange(50) * 0.1):
+        ...     _ = m.push(x)
+        >>> c = m.copy()
+        >>> c.load_state(np.zeros(m.state_size)); c.load_state(m.state_vector())
+        >>> c.push(0.3) == m.push(0.3)
+        True
+        """
+        return np.concatenate([self.H[1:], self.K[1:], self.ring, self.ring_slope])
+
+    def load_state(self, vector) -> None:
+        """Set the state in :meth:`state_vector`'s layout (the rest of the memory kept)."""
+        v = np.asarray(vector, dtype=float)
+        if v.shape != (self.state_size,):
+            raise ValueError(f"vector must hold {self.state_size} numbers (CompressedMemory.state_vector); "
+                             f"got shape {v.shape}")
+        n, L = self.E.size - 1, self.ring.size
+        self.H[1:], self.K[1:] = v[:n], v[n:2 * n]
+        self.ring[:], self.ring_slope[:] = v[2 * n:2 * n + L], v[2 * n + L:]
+
+    @property
+    def rates(self) -> np.ndarray:
+        """The decay rates ``mu_i`` of the exponentials in :meth:`state_vector` (``H[1:]``; ``inf``: idle)."""
+        with np.errstate(divide="ignore"):
+            return -np.log(self.E[1:]) / self.h
+
+    @property
+    def leaving(self) -> float:
+        """The sample that leaves the local window at the next push (``ring[local]``)."""
+        return float(self.ring[self.local])
+
+    def lump_slow_modes(self, period: float, threshold: float) -> None:
+        """The exponentials slower than ``threshold/period`` (the rate-0 node among them) made one decaying mode,
+        at the fastest of their rates with the sum of their weights; the others idle (``E = 0``, no weight).
+
+        Over an infinite past whose input has a mean, a rate-0 node would add the mean forever where the
+        exponentials it stands for forget it; in the periodic steady state every mode with
+        ``rate*period << 1`` adds its weight times the same mean-free signal, to first order in
+        ``rate*period``, so lumping them moves the memory's value by about ``threshold`` of their share
+        (:func:`higsym.orbits.pastmap.SLOW_MODES`).
+
+        Examples
+        --------
+        >>> m = CompressedMemory(0.5, 0.0, 0.01, 10000)
+        >>> m.lump_slow_modes(1.0, 1e-3)
+        >>> bool(m.E[0] < 1.0)
+        True
+        """
+        h = self.h
+        with np.errstate(divide="ignore"):
+            rate = -np.log(self.E) / h  # the rate-0 node: 0
+        slow = np.flatnonzero(rate * period < threshold)
+        if slow.size == 0:
+            return
+        keep = int(slow[np.argmax(rate[slow])])
+        z = float(rate[keep]) * h
+        if z == 0.0:  # nothing but the rate-0 node: a rate below the slowest exponential's and the threshold
+            fast = rate[rate > 0]
+            z = min(threshold / period, float(np.min(fast)) / 2 if fast.size else math.inf) * h
+        phi1, psi = 1 - z / 2 + z * z / 6, 0.5 - z / 6 + z * z / 24  # as the constructor for z < 1e-4
+        self.w_far[keep] = float(np.sum(self.w_far[slow]))
+        self.E[keep], self.a[keep], self.b[keep], self.c[keep] = math.exp(-z), h * (phi1 - psi), h * psi, h * phi1
+        others = slow[slow != keep]
+        self.w_far[others] = self.E[others] = self.a[others] = self.b[others] = self.c[others] = 0.0  # idle
+        self.H[others] = self.K[others] = 0.0
+
+    def set_periodic_past(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The exponentials set to the infinite periodic past of the input: ``q`` holds the sample that left the
+        local window (:attr:`leaving`) before one period of pushes and after each; ``H`` and ``K`` become the
+        periodic steady states of their recursions (:func:`periodic_steady_state`), the start's step ``x0`` is
+        removed. Returns the changes of ``H`` and ``K``.
+
+        Examples
+        --------
+        >>> m = CompressedMemory(0.5, 0.0, 0.01, 1000)
+        >>> q = np.ones(11)
+        >>> dH, dK = m.set_periodic_past(q)
+        >>> bool(np.all(dK == 0)), m.x0
+        (True, 0.0)
+        """
+        H0, K0 = self.H.copy(), self.K.copy()
+        fH = np.outer(self.a, q[:-1]) + np.outer(self.b, q[1:])
+        fK = np.outer(self.c, np.diff(q) / self.h)
+        self.H[:] = periodic_steady_state(self.E.copy(), fH, False)
+        self.K[:] = periodic_steady_state(self.E.copy(), fK, True)
+        self.x0 = 0.0
+        return self.H - H0, self.K - K0
 
     def push(self, value: float) -> tuple[float, float]:
         """Take ``x(t_j)`` for the next ``j``; return ``(value, derivative)`` of the memory at ``t_j``."""
@@ -252,6 +391,33 @@ class CompressedMemory(_Memory):
         return float(y), float(d + self.x0 * self.kernel(j * self.h))
 
 
+def periodic_steady_state(E: np.ndarray, f: np.ndarray, mean_free: bool) -> np.ndarray:
+    """The state after the last of ``f`` (``f[:, k]``, ``k = 0..M-1``, oldest first) of ``S <- E*S + f`` (per row)
+    for ``f`` repeated forever: ``sum_m E**m f[-1-m]/(1 - E**M)``, written as ``mean(f)/(1 - E)`` (0 when
+    ``mean_free``: the slopes of a periodic signal) plus ``sum_m (E**m - 1) f~[-1-m]/(1 - E**M)`` of the mean-free
+    part ``f~`` (whose plain sum is 0), so that rows with ``E`` next to 1 lose no digits; ``E == 1`` takes the limit
+    ``-m/M`` of the factor (the mean-free part of a pure sum).
+
+    Examples
+    --------
+    >>> E, f = np.array([0.5]), np.array([[1.0, 1.0]])
+    >>> periodic_steady_state(E, f, False).tolist()   # 1/(1 - 0.5)
+    [2.0]
+    """
+    M = f.shape[1]
+    m = np.arange(M)
+    near = E > 0.5
+    lE = np.log1p(np.where(near, E, 1.0) - 1.0)  # E - 1 is exact
+    one = E >= 1.0
+    power = np.where(near[:, None], np.expm1(np.multiply.outer(lE, m)), np.power.outer(E, m) - 1.0)  # E**m - 1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        factor = np.where(one[:, None], -m[None, :] / M,
+                          power / np.where(near, -np.expm1(M * lE), 1.0 - E ** M)[:, None])
+        base = np.where(one | mean_free, 0.0, f.mean(axis=1) / (1.0 - E))
+    tilde = f - f.mean(axis=1, keepdims=True)
+    return base + np.sum(factor * tilde[:, ::-1], axis=1)
+
+
 MEMORIES = {"full": FullMemory, "compressed": CompressedMemory}
 
 
@@ -269,4 +435,4 @@ def make_memory(kind: str, nu: float, decay: float, h: float, steps: int, scale:
     return MEMORIES[check_choice("memory", kind, MEMORIES)](nu, decay, h, steps, scale, **options)
 
 
-__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "exponential_sum", "make_memory"]
+__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "exponential_sum", "make_memory", "periodic_steady_state"]

@@ -13,6 +13,7 @@ advances the state across each interval with the same mode logic,
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -200,6 +201,78 @@ class Stepper:
         self.e, self.J, self.r = e, J, r
         return self.u
 
+    #: the names of the stepper's own states in :meth:`state_vector`, in order
+    STATES = ("u", "e", "J", "r", "e_prev", "J_prev", "slope")
+
+    def state_vector(self) -> np.ndarray:
+        """The stepper's finite state: :attr:`STATES` (the last sample's output, input, memory term ``J`` and rate
+        ``r``, the input and ``J`` one sample before, the last interval's slope), then its compressed memory's
+        (:meth:`~higsym.timedomain.memory.CompressedMemory.state_vector`). The sample count, the tolerances'
+        scales, the mode and the events are its context: :meth:`copy` keeps them, :meth:`load_state` leaves them.
+
+        Examples
+        --------
+        >>> from higsym import FractionalHIGS
+        >>> st = Stepper(FractionalHIGS(0.5, 1, 1), h=1e-2, steps=100)
+        >>> for x in np.sin(np.arange(40) * 0.1):
+        ...     _ = st.step(x)
+        >>> c = st.copy()
+        >>> c.load_state(np.zeros(st.state_vector().size)); c.load_state(st.state_vector())
+        >>> c.step(0.2) == st.step(0.2)
+        True
+        """
+        own = np.array([self.u, self.e, self.J, self.r, self._e_prev, self._J_prev, self._slope], dtype=float)
+        return own if self.memory is None else np.concatenate([own, self.memory.state_vector()])
+
+    def load_state(self, vector) -> None:
+        """Set the state in :meth:`state_vector`'s layout (the rest of the stepper kept)."""
+        v = np.asarray(vector, dtype=float)
+        size = len(self.STATES) + (self.memory.state_vector().size if self.memory is not None else 0)
+        if v.shape != (size,):
+            raise ValueError(f"vector must hold {size} numbers (Stepper.state_vector); got shape {v.shape}")
+        self.u, self.e, self.J, self.r, self._e_prev, self._J_prev, self._slope = (float(x) for x in v[:7])
+        if self.memory is not None:
+            self.memory.load_state(v[7:])
+
+    def copy(self) -> "Stepper":
+        """An independent stepper in the same state (memory, counters and events its own)."""
+        new = copy.copy(self)
+        new.memory = self.memory.copy() if self.memory is not None else None
+        new._own_copies()
+        return new
+
+    def _own_copies(self) -> None:
+        self.events = list(self.events)
+
+    def memories(self) -> tuple:
+        """The fractional memory whose states end :meth:`state_vector` (none for ``alpha`` 0 or 1)."""
+        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
+
+    def set_periodic_past(self, records: list) -> list:
+        """The memory set to the infinite periodic past of its input
+        (:meth:`~higsym.timedomain.memory.CompressedMemory.set_periodic_past` of ``records[0]``) and the memory
+        term at the last two samples (``J``, ``J_prev``) and the rate ``r`` moved with it; returns
+        ``[(dH, dK)]``, the changes of the memory's states.
+
+        Examples
+        --------
+        >>> from higsym import FractionalHIGS
+        >>> st = Stepper(FractionalHIGS(0.5, 1, 1), h=1e-2, steps=100)
+        >>> for x in np.sin(np.arange(40) * 0.1):
+        ...     _ = st.step(x)
+        >>> [dH.size for dH, dK in st.set_periodic_past([np.zeros(11)])] == [st.memory.E.size]
+        True
+        """
+        mem = self.memory
+        x0 = mem.x0
+        dH, dK = mem.set_periodic_past(records[0])
+        w = self.omega_h
+        self.J += w * float(mem.w_far @ dH)
+        back = np.divide(dH, mem.E, out=np.zeros_like(dH), where=mem.E > 0)  # one sample before
+        self._J_prev += w * float(mem.w_far @ back)
+        self.r += w * (float(mem.w_far @ dK) - x0 * mem.kernel(mem.j * mem.h))
+        return [(dH, dK)]
+
 
 class _Slot:
     """An attribute of :class:`Stepper` kept in the compiled kernel's state arrays."""
@@ -237,6 +310,11 @@ class _CompiledStepper(Stepper):
         ist[K.I_MEM] = kind
         self._mem = self.memory._buf if kind else np.zeros(1)
         self._started = False
+
+    def _own_copies(self) -> None:
+        self._fs, self._ist = self._fs.copy(), self._ist.copy()
+        self._ev_t, self._ev_m = self._ev_t.copy(), self._ev_m.copy()
+        self._mem = self.memory._buf if self.memory is not None else np.zeros(1)
 
     @property
     def events(self) -> list:
