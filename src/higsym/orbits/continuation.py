@@ -242,6 +242,25 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
         return o, st.multipliers, st.verdict, st.margin
 
     infos = [describe(first)]
+    points, infos, ended, reason = walk_branch(cont, bal, points, infos, describe, orbit.omega, w_stop, lo, hi, ds,
+                                               ds_min, ds_max, max_points)
+    branch = finish_branch(cont, bal, points, infos, describe, sym, locate_tol, ended, reason)
+    branch.stop_detail = {
+        "reached omega_stop": f"the next point lies beyond omega_stop = {w_stop:.6g}",
+        "left the interval at the start": f"the branch folded back past its start, omega = {orbit.omega:.6g}",
+        "max_points": f"max_points = {max_points} points used up",
+        "corrector failed": ended or ""}[reason]
+    branch.seconds = time.perf_counter() - t_start
+    if reason != "reached omega_stop":
+        warnings.warn(f"continue_orbit stopped at omega = {points[-1].omega:.6g} rad/s, short of omega_stop = "
+                      f"{w_stop:.6g}: {reason} ({branch.stop_detail})", ContinuationWarning, stacklevel=2)
+    return branch
+
+
+def walk_branch(cont: Continuation, bal: Balance, points: list, infos: list, describe, w0: float, w_stop: float,
+                lo: float, hi: float, ds: float, ds_min: float, ds_max: float, max_points: int):
+    """:func:`continue_orbit`'s predictor-corrector steps from ``points[-1]`` until ``omega`` leaves ``[lo, hi]``,
+    the corrector fails at ``ds_min`` or ``max_points`` are taken; ``(points, infos, ended, reason)``."""
     step = ds
     ended = None
     reason = "max_points"
@@ -263,13 +282,19 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
         new.switches = switch_count(bal, new)
         if not lo - 1e-12 * hi <= new.omega <= hi * (1 + 1e-12):
             # beyond omega_stop's side: done; beyond the start's: the branch folded back out of the interval
-            reason = "reached omega_stop" if (new.omega - orbit.omega) * (w_stop - orbit.omega) > 0 else \
+            reason = "reached omega_stop" if (new.omega - w0) * (w_stop - w0) > 0 else \
                 "left the interval at the start"
             break
         points.append(new)
         infos.append(describe(new))
         step = min(step * 1.5, ds_max) if new.iterations <= 2 else max(step * 0.7, ds_min) if new.iterations >= 5 \
             else step
+    return points, infos, ended, reason
+
+
+def finish_branch(cont: Continuation, bal: Balance, points: list, infos: list, describe, sym: bool,
+                  locate_tol: float, ended: str | None, reason: str) -> Branch:
+    """The :class:`Branch` of ``points`` with the events located between each two (and its end, ``ended``)."""
     branch = Branch(symmetric=sym, omega=np.array([p.omega for p in points]), orbits=[i[0] for i in infos],
                     s=np.array([p.s for p in points]), d_omega=np.array([p.tangent[-1] for p in points]),
                     switches=np.array([p.switches for p in points]), multipliers=[i[1] for i in infos],
@@ -280,15 +305,6 @@ def continue_orbit(orbit: PeriodicOrbit, omega_stop: float, ds: float = 0.01, ds
     if ended:
         branch.events.append(BranchEvent("end", points[-1].omega, complex(math.nan), 0.0, ended))
     branch.stop_reason = reason
-    branch.stop_detail = {
-        "reached omega_stop": f"the next point lies beyond omega_stop = {w_stop:.6g}",
-        "left the interval at the start": f"the branch folded back past its start, omega = {orbit.omega:.6g}",
-        "max_points": f"max_points = {max_points} points used up",
-        "corrector failed": ended or ""}[reason]
-    branch.seconds = time.perf_counter() - t_start
-    if reason != "reached omega_stop":
-        warnings.warn(f"continue_orbit stopped at omega = {points[-1].omega:.6g} rad/s, short of omega_stop = "
-                      f"{w_stop:.6g}: {reason} ({branch.stop_detail})", ContinuationWarning, stacklevel=2)
     return branch
 
 

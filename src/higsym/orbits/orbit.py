@@ -390,12 +390,32 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
     element = loop.element.periodic(w, samples, variant)
     if budget is not None:
         budget = _params.check_positive_scalar("budget", budget)
-    found, tried = [], {}
-    t_start = time.perf_counter()
-    clock = CpuClock(budget)
-    spent = clock.spent
+    search = OrbitSearch(loop, element, w, source, a, samples, tol, max_iterations, budget, all_starts)
+    search.run(starts, symmetry, fallback, variant)
+    return search.orbit(variant)
 
-    def attempt(lh, how, V0, continuation: bool = False, quick: bool = False):
+
+class OrbitSearch:
+    """One call of :func:`periodic_orbit`: the starts tried (``tried``), the distinct orbits converged (``found``,
+    first the one returned) and what is known of the element's oddness (``parity``), the fallbacks in the order
+    the function's docstring gives them."""
+
+    def __init__(self, loop, element, w: float, source: str, a: float, samples: int, tol: float,
+                 max_iterations: int, budget: float | None, all_starts: bool):
+        self.loop, self.element, self.w, self.source, self.a, self.samples = loop, element, w, source, a, samples
+        self.tol, self.max_iterations, self.budget, self.all_starts = tol, max_iterations, budget, all_starts
+        self.found, self.tried = [], {}
+        self.t_start = time.perf_counter()
+        self.clock = CpuClock(budget)
+        self.spent = self.clock.spent
+        self.nonlinear = element.linear is None
+        self.lh = LoopHarmonics(loop, w, samples, source, a)
+        odd, defect = element_oddness(element, loop, self.lh)
+        self.parity = {"odd": odd, "defect": defect}
+
+    def attempt(self, lh, how, V0, continuation: bool = False, quick: bool = False) -> None:
+        """Newton from ``V0`` on ``lh``'s harmonics; a converged, new orbit joins ``found``."""
+        tried, parity, found = self.tried, self.parity, self.found
         if lh.symmetric and not parity["odd"]:
             tried[how] = {"converged": False, "iterations": 0, "residual": math.nan,
                           "note": "not tried: the element is not odd (no half-wave symmetric orbit)"}
@@ -404,12 +424,13 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
             tried[how] = {"converged": False, "iterations": 0, "residual": math.nan,
                           "note": "this element has no such linear mode"}
             return
-        if spent():
+        if self.spent():
             tried[how] = {"converged": False, "iterations": 0, "residual": math.nan,
-                          "note": f"not tried: the budget of {budget:g} CPU-s was spent"}
+                          "note": f"not tried: the budget of {self.budget:g} CPU-s was spent"}
             return
         info = {}
-        V, W, history, ok, steps = solve_balance(element, lh, V0, tol, max_iterations, continuation, quick, clock, info)
+        V, W, history, ok, steps = solve_balance(self.element, lh, V0, self.tol, self.max_iterations, continuation,
+                                                 quick, self.clock, info)
         tried[how] = {"converged": ok, "iterations": steps, "residual": float(history[-1]), "history": history,
                       "note": info.get("reason", "")}
         if ok and lh.symmetric and parity["defect"] is not None and even_defect(W) > ODD_BELOW:
@@ -423,125 +444,144 @@ def periodic_orbit(loop, omega: float, source: str = "r", amplitude: float = 1.0
         if ok and not any(f[0] is lh and np.max(np.abs(V - f[2])) <= DISTINCT * abs(f[2][1]) for f in found):
             found.append((lh, how, V, W, history, steps))
 
-    nonlinear = element.linear is None
-    lh = LoopHarmonics(loop, w, samples, source, a)
-    odd, defect = element_oddness(element, loop, lh)
-    parity = {"odd": odd, "defect": defect}
-    if not odd and symmetry == "half-wave":
-        raise ValueError(not_odd_text(loop, w, defect))
-    if not odd:  # no half-wave symmetric orbit: every harmonic, as symmetry="none"
-        symmetry = "none"
-    auto = symmetry == "auto" and nonlinear and fallback and not all_starts  # Newton may give up early
-    full = LoopHarmonics(loop, w, samples, source, a, symmetric=False) if symmetry != "half-wave" and nonlinear \
-        else None
-    def given_orbits_on_every_harmonic():  # the orbits given as starts, on every harmonic (symmetry="none")
+    def given_orbits_on_every_harmonic(self, starts) -> None:
+        """The orbits given as starts, on every harmonic (``symmetry="none"``)."""
         for how in starts:
-            if found and not all_starts:
+            if self.found and not self.all_starts:
                 break
             if isinstance(how, PeriodicOrbit):
-                attempt(full, f"orbit at omega = {how.omega:.6g} (all harmonics)",
-                        how.harmonics["v"][full.odd] * (a / how.amplitude))
+                self.attempt(self.full, f"orbit at omega = {how.omega:.6g} (all harmonics)",
+                             how.harmonics["v"][self.full.odd] * (self.a / how.amplitude))
 
-    def not_odd_after_all():  # a half-wave symmetric solution showed that the element is not odd
-        nonlocal symmetry, auto
-        if symmetry == "half-wave":
-            raise ValueError(not_odd_text(loop, w, parity["defect"]))
-        found[:] = [f for f in found if not f[0].symmetric]
-        symmetry, auto = "none", False
-        given_orbits_on_every_harmonic()
+    def not_odd_after_all(self, starts) -> None:
+        """A half-wave symmetric solution showed that the element is not odd: every harmonic from here."""
+        if self.symmetry == "half-wave":
+            raise ValueError(not_odd_text(self.loop, self.w, self.parity["defect"]))
+        self.found[:] = [f for f in self.found if not f[0].symmetric]
+        self.symmetry, self.auto = "none", False
+        self.given_orbits_on_every_harmonic(starts)
 
-    if symmetry == "none" and full is not None:
-        given_orbits_on_every_harmonic()
-    if symmetry != "none" or not nonlinear:
+    def run(self, starts, symmetry: str, fallback: bool, variant: str) -> None:
+        """Every start, then the fallbacks, until an orbit is found (or all of them, ``all_starts``)."""
+        loop, w, a = self.loop, self.w, self.a
+        if not self.parity["odd"] and symmetry == "half-wave":
+            raise ValueError(not_odd_text(loop, w, self.parity["defect"]))
+        if not self.parity["odd"]:  # no half-wave symmetric orbit: every harmonic, as symmetry="none"
+            symmetry = "none"
+        self.symmetry = symmetry
+        self.auto = symmetry == "auto" and self.nonlinear and fallback and not self.all_starts  # may give up early
+        self.full = LoopHarmonics(loop, w, self.samples, self.source, a, symmetric=False) \
+            if symmetry != "half-wave" and self.nonlinear else None
+        if self.symmetry == "none" and self.full is not None:
+            self.given_orbits_on_every_harmonic(starts)
+        if self.symmetry != "none" or not self.nonlinear:
+            self.from_starts(starts)
+        if not self.found and fallback and self.symmetry == "half-wave":  # the loop's own transient, then continuation
+            lh, element = self.lh, self.element
+            if "simulation" not in self.tried and not self.spent():
+                self.attempt(lh, "simulation", simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd])
+            if not self.found:
+                self.attempt(lh, "df, continued", orbit_start(loop, lh, element, "df"), continuation=True)
+            if not self.parity["odd"]:
+                self.not_odd_after_all(starts)
+        if not self.found and self.full is not None and (fallback or self.symmetry == "none") \
+                and (self.symmetry == "none" or not self.spent()):
+            self.from_long_transients()
+        if not self.found:
+            raise OrbitError(f"no periodic orbit found at omega = {w}: Newton on the harmonic balance did not reach "
+                             f"max|R_k| <= {self.tol}*|V_1| from any start ({tried_text(self.tried, self.tol)}; "
+                             f"{time.perf_counter() - self.t_start:.1f} s, {cpu_text(self.clock)})"
+                             + diagnosis_text(loop, w, self.source, a, variant, self.samples, self.symmetry))
+
+    def from_starts(self, starts) -> None:
+        """The starts given, in order (half-wave symmetric first, an asymmetric orbit given on every harmonic)."""
+        loop, lh, full, element, a, auto = self.loop, self.lh, self.full, self.element, self.a, self.auto
         for how in starts:
-            if found and not all_starts:
+            if self.found and not self.all_starts:
                 break
             if isinstance(how, PeriodicOrbit):  # an orbit at a nearby frequency (a sweep's continuation)
                 if how.half_wave_symmetric:
-                    attempt(lh, f"orbit at omega = {how.omega:.6g}", how.harmonics["v"][lh.odd] * (a / how.amplitude),
-                            quick=auto)
+                    self.attempt(lh, f"orbit at omega = {how.omega:.6g}",
+                                 how.harmonics["v"][lh.odd] * (a / how.amplitude), quick=auto)
                 elif full is not None:
-                    attempt(full, f"orbit at omega = {how.omega:.6g} (all harmonics)",
-                            how.harmonics["v"][full.odd] * (a / how.amplitude), quick=auto)
+                    self.attempt(full, f"orbit at omega = {how.omega:.6g} (all harmonics)",
+                                 how.harmonics["v"][full.odd] * (a / how.amplitude), quick=auto)
             elif how == "simulation":
-                attempt(lh, how, None if spent() else simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd],
-                        quick=auto)
+                self.attempt(lh, how, None if self.spent() else
+                             simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd], quick=auto)
             else:
-                attempt(lh, how, orbit_start(loop, lh, element, how), quick=auto)
-        if not parity["odd"]:
-            not_odd_after_all()
-    if not found and fallback and symmetry == "half-wave":  # the loop's own transient, then continuation (slow)
-        if "simulation" not in tried and not spent():
-            attempt(lh, "simulation", simulated_start(loop, lh, element, SETTLE_PERIODS)[lh.odd])
-        if not found:
-            attempt(lh, "df, continued", orbit_start(loop, lh, element, "df"), continuation=True)
-        if not parity["odd"]:
-            not_odd_after_all()
-    if not found and full is not None and (fallback or symmetry == "none") and (symmetry == "none" or not spent()):
-        # a long transient from rest: is it half-wave symmetric? Newton on that structure first, then on the other.
-        # No quick give-up here (nothing follows but the error): the evidence of newton (no contraction over three
-        # steps, the Jacobians spent) and the budget bound them; the PID loop at alpha = 1, 85.39 rad/s, converges
-        # from there in 7 steps after 3 slow ones
+                self.attempt(lh, how, orbit_start(loop, lh, element, how), quick=auto)
+        if not self.parity["odd"]:
+            self.not_odd_after_all(starts)
+
+    def from_long_transients(self) -> None:
+        """A long transient from rest: is it half-wave symmetric? Newton on that structure first, then on the other.
+
+        No quick give-up here (nothing follows but the error): the evidence of newton (no contraction over three
+        steps, the Jacobians spent) and the budget bound them; the PID loop at alpha = 1, 85.39 rad/s, converges
+        from there in 7 steps after 3 slow ones."""
+        loop, lh, full, element, w = self.loop, self.lh, self.full, self.element, self.w
         Vs = simulated_start(loop, full, element, ASYMMETRIC_SETTLE_PERIODS)
-        if symmetry == "auto":
-            attempt(lh, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods)", Vs[lh.odd])
-        if not found:
-            attempt(full, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods, all harmonics)", Vs[full.odd])
-        if not found and (symmetry == "none" or not spent()):  # the same at a four times finer step
+        if self.symmetry == "auto":
+            self.attempt(lh, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods)", Vs[lh.odd])
+        if not self.found:
+            self.attempt(full, f"simulation ({ASYMMETRIC_SETTLE_PERIODS} periods, all harmonics)", Vs[full.odd])
+        if not self.found and (self.symmetry == "none" or not self.spent()):  # the same at a four times finer step
             T = 2 * math.pi / w
-            M = min(max(samples // 2, math.ceil(T * loop.fastest_rate() / FINE_STEP)), 1 << 16)
+            M = min(max(self.samples // 2, math.ceil(T * loop.fastest_rate() / FINE_STEP)), 1 << 16)
             periods = max(4, min(ASYMMETRIC_SETTLE_PERIODS, FINE_STEPS // M))
             Vf = simulated_start(loop, full, element, periods, FINE_STEP)
             name = f"simulation ({periods} periods, fine step"
-            if symmetry == "auto":
-                attempt(lh, name + ")", Vf[lh.odd])
-            if not found:
-                attempt(full, name + ", all harmonics)", Vf[full.odd])
-    if not found:
-        raise OrbitError(f"no periodic orbit found at omega = {w}: Newton on the harmonic balance did not reach "
-                         f"max|R_k| <= {tol}*|V_1| from any start ({tried_text(tried, tol)}; "
-                         f"{time.perf_counter() - t_start:.1f} s, {cpu_text(clock)})"
-                         + diagnosis_text(loop, w, source, a, variant, samples, symmetry))
-    lh, how, V, W, history, steps = found[0]
-    if not lh.symmetric and parity["odd"] and max(abs(V[0]), float(np.max(np.abs(V[2:-1:2])))) \
-            <= SYMMETRIC_BELOW * abs(V[1]) and even_defect(W) <= SYMMETRIC_BELOW:
-        V, W = V.copy(), W.copy()  # every harmonic solved for, and the orbit is half-wave symmetric after all
-        V[0::2], W[0::2] = 0.0, 0.0
-        lh = LoopHarmonics(loop, w, samples, source, a)
-    if element.linear is None:
-        element(V)  # leave the map at the orbit returned (its last simulation: core output, modes, state)
-    last = element.last
-    X = lh.signals(V, W)
-    M = samples
-    t = np.arange(M) * (2 * math.pi / w / M)
-    signals = {name: np.fft.irfft(X[name] * M, n=M) for name in X}
-    mode = np.full(M, 2, dtype=np.int8)
-    core = None
-    if last is not None:
-        core, mode = last["w"], last["mode"]
-    even = np.abs(np.concatenate([X["e"][:1], W[2::2]])) if not loop.is_linear else np.zeros(1)
-    orbit = PeriodicOrbit(loop=loop, omega=w, source=source, amplitude=a, variant=variant, samples=M, harmonics=X,
-                          t=t, signals=signals, mode=mode, core_output=core, start=how, iterations=steps,
-                          residual=history[-1], history=history, tried=tried,
-                          symmetry_defect=float(np.max(even) / max(abs(W[1]), 1e-300)),
-                          switches_per_period=0 if last is None else last["switches"], periodic_map=element,
-                          half_wave_symmetric=lh.symmetric)
-    alternatives = [lh_b.signals(Vb, Wb) for lh_b, _, Vb, Wb, *_ in found[1:]]
-    if not lh.symmetric and not parity["odd"]:
-        shown = "" if parity["defect"] is None else f" (its output at a half-wave antisymmetric input has a mean " \
-            f"or even harmonics of {parity['defect']:.3g} of its odd ones)"
-        orbit.notes.append(f"the element is not odd{shown}, so no half-wave symmetric orbit exists: every harmonic "
-                           f"is solved for; mean of e = {X['e'][0].real / a:.3g}*amplitude, max |S_n| over even n = "
-                           f"{np.max(np.abs(2 * X['e'][2:-1:2])) / a:.3g} (no mirror image: the loop is not odd)")
-    elif not lh.symmetric:  # the mirror image -v(t + T/2) is an orbit too: the loop is odd, the drive antisymmetric
-        flip = -((-1.0) ** lh.k)
-        alternatives.insert(0, {name: flip * x for name, x in X.items()})
-        orbit.notes.append(f"no half-wave symmetric orbit converged; this orbit has a mean and even harmonics (mean of "
-                           f"e = {X['e'][0].real / a:.3g}*amplitude, max |S_n| over even n = "
-                           f"{np.max(np.abs(2 * X['e'][2:-1:2])) / a:.3g}) and coexists with its mirror image "
-                           "(alternatives[0]); see docs/orbits.md")
-    orbit.alternatives = alternatives
-    return orbit
+            if self.symmetry == "auto":
+                self.attempt(lh, name + ")", Vf[lh.odd])
+            if not self.found:
+                self.attempt(full, name + ", all harmonics)", Vf[full.odd])
+
+    def orbit(self, variant: str) -> PeriodicOrbit:
+        """The orbit found first as a :class:`PeriodicOrbit`, the others as its alternatives (with the mirror image
+        of an orbit without half-wave symmetry)."""
+        loop, w, a, samples, element, parity = self.loop, self.w, self.a, self.samples, self.element, self.parity
+        lh, how, V, W, history, steps = self.found[0]
+        if not lh.symmetric and parity["odd"] and max(abs(V[0]), float(np.max(np.abs(V[2:-1:2])))) \
+                <= SYMMETRIC_BELOW * abs(V[1]) and even_defect(W) <= SYMMETRIC_BELOW:
+            V, W = V.copy(), W.copy()  # every harmonic solved for, and the orbit is half-wave symmetric after all
+            V[0::2], W[0::2] = 0.0, 0.0
+            lh = LoopHarmonics(loop, w, samples, self.source, a)
+        if element.linear is None:
+            element(V)  # leave the map at the orbit returned (its last simulation: core output, modes, state)
+        last = element.last
+        X = lh.signals(V, W)
+        M = samples
+        t = np.arange(M) * (2 * math.pi / w / M)
+        signals = {name: np.fft.irfft(X[name] * M, n=M) for name in X}
+        mode = np.full(M, 2, dtype=np.int8)
+        core = None
+        if last is not None:
+            core, mode = last["w"], last["mode"]
+        even = np.abs(np.concatenate([X["e"][:1], W[2::2]])) if not loop.is_linear else np.zeros(1)
+        orbit = PeriodicOrbit(loop=loop, omega=w, source=self.source, amplitude=a, variant=variant, samples=M,
+                              harmonics=X, t=t, signals=signals, mode=mode, core_output=core, start=how,
+                              iterations=steps, residual=history[-1], history=history, tried=self.tried,
+                              symmetry_defect=float(np.max(even) / max(abs(W[1]), 1e-300)),
+                              switches_per_period=0 if last is None else last["switches"], periodic_map=element,
+                              half_wave_symmetric=lh.symmetric)
+        alternatives = [lh_b.signals(Vb, Wb) for lh_b, _, Vb, Wb, *_ in self.found[1:]]
+        if not lh.symmetric and not parity["odd"]:
+            shown = "" if parity["defect"] is None else f" (its output at a half-wave antisymmetric input has a " \
+                f"mean or even harmonics of {parity['defect']:.3g} of its odd ones)"
+            orbit.notes.append(f"the element is not odd{shown}, so no half-wave symmetric orbit exists: every "
+                               f"harmonic is solved for; mean of e = {X['e'][0].real / a:.3g}*amplitude, max |S_n| "
+                               f"over even n = {np.max(np.abs(2 * X['e'][2:-1:2])) / a:.3g} (no mirror image: the "
+                               "loop is not odd)")
+        elif not lh.symmetric:  # the mirror image -v(t + T/2) is an orbit too: the loop is odd, the drive antisymmetric
+            flip = -((-1.0) ** lh.k)
+            alternatives.insert(0, {name: flip * x for name, x in X.items()})
+            orbit.notes.append(f"no half-wave symmetric orbit converged; this orbit has a mean and even harmonics "
+                               f"(mean of e = {X['e'][0].real / a:.3g}*amplitude, max |S_n| over even n = "
+                               f"{np.max(np.abs(2 * X['e'][2:-1:2])) / a:.3g}) and coexists with its mirror "
+                               "image (alternatives[0]); see docs/orbits.md")
+        orbit.alternatives = alternatives
+        return orbit
 
 
 __all__ = ["PeriodicOrbit", "BUDGET", "periodic_orbit"]

@@ -122,8 +122,9 @@ class CompressedPeriodMap:
                 w_prev = wj
         return np.concatenate([x, [w_prev], self.runner.state_vector()])
 
-    def jacobian(self, delta: float) -> np.ndarray:
-        """Central differences of the period map at the orbit, each coordinate's step relative to its group's size."""
+    def steps(self, delta: float) -> np.ndarray:
+        """The difference steps of the element's states: ``delta`` times each state's size, the memories' states
+        sharing one size (the largest of them; the linear states' are set by :meth:`jacobian`)."""
         z0 = self.base
         groups = np.arange(z0.size, dtype=float)
         for sl in self.memory_slices:  # the memories' states share one scale (one group for all of them)
@@ -132,6 +133,12 @@ class CompressedPeriodMap:
         for g in np.unique(groups):
             sel = groups == g
             size[sel] = delta * max(float(np.max(np.abs(z0[sel]))), 1e-300)
+        return size
+
+    def jacobian(self, delta: float) -> np.ndarray:
+        """Central differences of the period map at the orbit, each coordinate's step from :meth:`steps`."""
+        z0 = self.base
+        size = self.steps(delta)
         size[:self.nx] = delta * self.swing
         self.size = size
         J = np.empty((z0.size, z0.size))
@@ -276,6 +283,31 @@ class InfinitePastPeriodMap(RecordedPeriodMap):
         self.saved = self.runner.copy()
         self.rates = np.concatenate([m.rates for m in memories]) if memories else np.zeros(0)
         self.base = np.concatenate([orbit.linear_state(s * h), [w_prev], self.runner.state_vector()])
+
+    def steps(self, delta: float) -> np.ndarray:
+        """The difference steps with each exponential's step set by its effect on the memory's value: ``delta``
+        times the far part's size ``sum_i |w_i*H_i|`` over the exponential's weight ``|w_i|`` (likewise for ``K``,
+        the derivative's part; the local window's samples ``delta`` times their largest).
+
+        Over the infinite past the slow exponentials hold ``mean/rate`` (117 for the PID loop at 75.157 rad/s,
+        400 steps; 1e-2 and below for the fast ones, whose weights are the largest): one step for all, ``delta``
+        times the largest, moved the memory's value out of the linear range and the differences gave a
+        multiplier 1.0007 (1.0012 at 74.0 rad/s; 0.9999 to 2.07 with ``delta`` and ``SLOW_MODES``), where these
+        steps give 0.9324-0.9328 for ``delta`` 1e-7 to 1e-5 and no multiplier above the slow modes' 0.999999.
+        A weight below 1e-3 of the typical one (the idle modes: 0) takes the step of that floor.
+        """
+        size = super().steps(delta)
+        z0 = self.base
+        for mem, sl in zip(self.memories, self.memory_slices):
+            z = z0[sl]
+            n, w = mem.E.size - 1, np.abs(mem.w_far[1:])
+            for part in (slice(0, n), slice(n, 2 * n)):
+                x = np.abs(z[part])
+                Y = float(np.sum(w * x))
+                floor = 1e-3 * Y / max(float(np.max(x)), 1e-300)
+                size[sl][part] = delta * max(Y, 1e-300) / np.maximum(w, max(floor, 1e-300))
+            size[sl][2 * n:] = delta * max(float(np.max(np.abs(z[2 * n:]))), 1e-300)
+        return size
 
 
 __all__ = ["PAST_ROUNDS", "SLOW_MODES"]

@@ -255,31 +255,16 @@ def newton(element, lh: LoopHarmonics, V0: np.ndarray, tol: float, max_iteration
     reason Newton stopped (``info["reason"]``) and the Jacobians taken.
     """
     info = {} if info is None else info
+    system = NewtonSystem(element, lh, lam)
     o = lh.odd
     first = int(np.flatnonzero(o == 1)[0])
-    G = lh.G.copy()
-    G[o > 1] *= lam
-    gain = element.gain_bound(o)
-    coupled = np.flatnonzero(np.abs(G) * gain >= COUPLING)
-    nb = max(int(coupled[-1]) + 1 if coupled.size else 1, min(8, o.size))
-    block = o[:nb]
     V = np.zeros(lh.k.size, dtype=complex)
     V[o] = V0
-    scale = max(abs(V0[first]), abs(lh.F[first]), 1e-300)
+    scale = system.scale = max(abs(V0[first]), abs(lh.F[first]), 1e-300)
     if not lh.symmetric:
         V[0] = V[0].real
     budget = JACOBIANS if budget is None else int(budget)
-
-    def residual(Vfull):
-        W = element(Vfull)
-        return lh.C * (Vfull[o] - lh.F) + G * W[o], W
-
-    strength = np.abs(G[:nb]) * gain[:nb]
-
-    def direction(solver, R):
-        x = solver.solve(-np.concatenate([R[:nb].real, R[:nb].imag]))
-        return np.concatenate([x[:nb] + 1j * x[nb:], -R[nb:]])  # -R on the rest: V_k -> F_k - G_k*W_k
-
+    residual, direction = system.residual, system.direction
     R, W = residual(V)
     history = [float(np.max(np.abs(R)) / scale)]
     norm = float(np.linalg.norm(R))
@@ -296,21 +281,9 @@ def newton(element, lh: LoopHarmonics, V0: np.ndarray, tol: float, max_iteration
                 info["reason"] = "converged"
                 return V, W, history, True
             near = history[-1] <= 100 * tol  # next to the tolerance the decrease is rounding's (the map's noise)
-            if len(history) > 6 and history[-1] > 0.5 * history[-6]:  # stalled: linear at best, give up
-                info["reason"] = "stalled (six steps shrank the residual by less than half)"
-                return V, W, history, False
-            # (not next to the tolerance, where the decrease is rounding's: the PID loop at alpha = 1, 57.28 rad/s,
-            # stood at 1.6e-12 for a tolerance of 1e-12 and was given up; the stall test above still ends it)
-            if quick and len(history) >= 4 and history[-1] > QUICK_RATIO * history[-2] and not near:
-                info["reason"] = f"not quadratic (a step shrank the residual by less than {QUICK_RATIO})"
-                return V, W, history, False
-            if len(history) > CONTRACTION_STEPS and history[-1] > CONTRACTION * history[-1 - CONTRACTION_STEPS] \
-                    and not near:
-                info["reason"] = (f"not contracting ({CONTRACTION_STEPS} steps shrank the residual by less than "
-                                  f"{CONTRACTION})")
-                return V, W, history, False
-            if clock is not None and clock.spent():
-                info["reason"] = "the time budget is spent"
+            reason = give_up_reason(history, near, quick, clock)
+            if reason:
+                info["reason"] = reason
                 return V, W, history, False
             step = None
             if chord and factors is not None and chord_ok:  # the last step contracted well: its factorization again
@@ -325,44 +298,8 @@ def newton(element, lh: LoopHarmonics, V0: np.ndarray, tol: float, max_iteration
                     element(V)
                     info["reason"] = f"the work budget ({budget} Jacobians) is spent"
                     return V, W, history, False
-                # the residual is piecewise smooth: where a mode stretch appears or vanishes near V, a
-                # Jacobian from a point nearby (on the other piece) may give the descent the local one does not
-                for attempt in range(2 if quick else 4):
-                    if attempt:
-                        kick = np.zeros_like(V)
-                        kick[o] = (rng.standard_normal(o.size) + 1j * rng.standard_normal(o.size)) * (
-                            1e-6 * scale * 10**attempt / np.sqrt(o.size))
-                        if not lh.symmetric:
-                            kick[0] = kick[0].real
-                        element(V + kick)
-                    elif not at_V:
-                        element(V)  # the map at V (a chord trial moved it)
-                        at_V = True
-                    A, B = balance_jacobian(element, lh, V + kick if attempt else V, block)
-                    jacobians += 1
-                    Gb = G[:nb, None]
-                    try:
-                        system = real_system(Gb * A, Gb * B, lh.C[:nb], not lh.symmetric)
-                        trial_factors = LinearSolver(system, strength)
-                        trial_step = direction(trial_factors, R)
-                    except ValueError:
-                        continue
-                    if not np.all(np.isfinite(trial_step)):
-                        continue
-                    for _halving in range(10):
-                        trial = V.copy()
-                        trial[o] += trial_step
-                        R_new, W_new = residual(trial)
-                        at_V = False
-                        if np.linalg.norm(R_new) < norm:
-                            step = trial_step
-                            break
-                        trial_step = trial_step / 2
-                    if step is not None:
-                        factors = trial_factors if not attempt and _halving == 0 else None
-                        break
-                    if jacobians >= budget:
-                        break
+                step, trial, R_new, W_new, factors, jacobians, at_V = system.descend(V, R, norm, quick, rng, at_V,
+                                                                                      jacobians, budget)
             if step is None:
                 element(V)  # leave the element at V
                 info["reason"] = "no descent (no step or halving of it shrank the residual)"
@@ -379,6 +316,95 @@ def newton(element, lh: LoopHarmonics, V0: np.ndarray, tol: float, max_iteration
             clock.used += time.process_time() - tick
     info["reason"] = "converged" if history[-1] <= tol else f"{max_iterations} iterations"
     return V, W, history, history[-1] <= tol
+
+
+def give_up_reason(history: list, near: bool, quick: bool, clock: CpuClock | None) -> str:
+    """Why :func:`newton` gives up after ``history`` (its residuals; ``near``: within 100 times the tolerance), or
+    ``""`` to go on."""
+    if len(history) > 6 and history[-1] > 0.5 * history[-6]:  # stalled: linear at best, give up
+        return "stalled (six steps shrank the residual by less than half)"
+    # (not next to the tolerance, where the decrease is rounding's: the PID loop at alpha = 1, 57.28 rad/s,
+    # stood at 1.6e-12 for a tolerance of 1e-12 and was given up; the stall test above still ends it)
+    if quick and len(history) >= 4 and history[-1] > QUICK_RATIO * history[-2] and not near:
+        return f"not quadratic (a step shrank the residual by less than {QUICK_RATIO})"
+    if len(history) > CONTRACTION_STEPS and history[-1] > CONTRACTION * history[-1 - CONTRACTION_STEPS] \
+            and not near:
+        return f"not contracting ({CONTRACTION_STEPS} steps shrank the residual by less than {CONTRACTION})"
+    if clock is not None and clock.spent():
+        return "the time budget is spent"
+    return ""
+
+
+class NewtonSystem:
+    """:func:`newton`'s residual ``C*(V - F) + G_lam*W(V)`` and its linearized steps: the harmonics the loop feeds
+    back (``block``, the first ``nb`` solved) by the exact Jacobian, the rest by substitution."""
+
+    def __init__(self, element, lh: LoopHarmonics, lam: float):
+        self.element, self.lh = element, lh
+        o = self.o = lh.odd
+        G = self.G = lh.G.copy()
+        G[o > 1] *= lam
+        gain = element.gain_bound(o)
+        coupled = np.flatnonzero(np.abs(G) * gain >= COUPLING)
+        nb = self.nb = max(int(coupled[-1]) + 1 if coupled.size else 1, min(8, o.size))
+        self.block = o[:nb]
+        self.strength = np.abs(G[:nb]) * gain[:nb]
+        self.scale = 1.0
+
+    def residual(self, Vfull):
+        W = self.element(Vfull)
+        return self.lh.C * (Vfull[self.o] - self.lh.F) + self.G * W[self.o], W
+
+    def direction(self, solver, R):
+        nb = self.nb
+        x = solver.solve(-np.concatenate([R[:nb].real, R[:nb].imag]))
+        return np.concatenate([x[:nb] + 1j * x[nb:], -R[nb:]])  # -R on the rest: V_k -> F_k - G_k*W_k
+
+    def descend(self, V, R, norm: float, quick: bool, rng, at_V: bool, jacobians: int, budget: int):
+        """A Newton step from ``V`` that shrinks the residual's norm below ``norm``, halved up to ten times; the
+        residual is piecewise smooth: where a mode stretch appears or vanishes near ``V``, a Jacobian from a point
+        nearby (on the other piece) may give the descent the local one does not. Returns ``(step or None, trial,
+        R_new, W_new, factors, jacobians, at_V)`` (``factors``: the Jacobian's, for chord steps, when the local
+        one's full step was taken)."""
+        element, lh, o, nb = self.element, self.lh, self.o, self.nb
+        step = trial = R_new = W_new = factors = None
+        for attempt in range(2 if quick else 4):
+            if attempt:
+                kick = np.zeros_like(V)
+                kick[o] = (rng.standard_normal(o.size) + 1j * rng.standard_normal(o.size)) * (
+                    1e-6 * self.scale * 10**attempt / np.sqrt(o.size))
+                if not lh.symmetric:
+                    kick[0] = kick[0].real
+                element(V + kick)
+            elif not at_V:
+                element(V)  # the map at V (a chord trial moved it)
+                at_V = True
+            A, B = balance_jacobian(element, lh, V + kick if attempt else V, self.block)
+            jacobians += 1
+            Gb = self.G[:nb, None]
+            try:
+                system = real_system(Gb * A, Gb * B, lh.C[:nb], not lh.symmetric)
+                trial_factors = LinearSolver(system, self.strength)
+                trial_step = self.direction(trial_factors, R)
+            except ValueError:
+                continue
+            if not np.all(np.isfinite(trial_step)):
+                continue
+            for _halving in range(10):
+                trial = V.copy()
+                trial[o] += trial_step
+                R_new, W_new = self.residual(trial)
+                at_V = False
+                if np.linalg.norm(R_new) < norm:
+                    step = trial_step
+                    break
+                trial_step = trial_step / 2
+            if step is not None:
+                factors = trial_factors if not attempt and _halving == 0 else None
+                break
+            if jacobians >= budget:
+                break
+        return step, trial, R_new, W_new, factors, jacobians, at_V
 
 
 def solve_balance(element, lh, V0, tol, max_iterations, continuation: bool = False, quick: bool = False,
