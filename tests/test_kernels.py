@@ -6,7 +6,7 @@ from scipy.signal import butter, lfilter
 
 from higsym import FractionalHIGS
 from higsym.timedomain import _kernels, simulator
-from higsym.timedomain.simulator import _grid_data, _run, simulate
+from higsym.timedomain.simulator import grid_data, simulate_intervals, simulate
 
 pytestmark = pytest.mark.skipif(not _kernels.ENABLED, reason="numba is not installed: no compiled path to check")
 
@@ -55,9 +55,9 @@ def test_compiled_simulation_of_a_step_and_a_sine(variant):
 
 def test_run_of_the_orbit_solver_keeps_its_interface():
     t = np.linspace(0, 2 * np.pi, 256, endpoint=False)
-    data = _grid_data(0.5, 1.0, t, np.sin(t) + 0.3 * np.sin(3 * t), "periodic", periods=2)
-    out_c = _run(data, 0.5, 1.0, 1.0, "paper", None)
-    out_p = _run(data, 0.5, 1.0, 1.0, "paper", None, compiled=False)
+    data = grid_data(0.5, 1.0, t, np.sin(t) + 0.3 * np.sin(3 * t), "periodic", periods=2)
+    out_c = simulate_intervals(data, 0.5, 1.0, 1.0, "paper", None)
+    out_p = simulate_intervals(data, 0.5, 1.0, 1.0, "paper", None, compiled=False)
     assert len(out_c) == 4 and out_c[1].dtype == np.int8 and isinstance(out_c[2], list)
     assert np.max(np.abs(out_c[0] - out_p[0])) <= 1e-12 and out_c[2] == out_p[2] and out_c[3] == out_p[3]
 
@@ -82,11 +82,11 @@ def test_a_non_finite_grid_value_is_a_floating_point_error(compiled):
 def test_a_non_finite_output_of_the_kernel_is_a_floating_point_error(compiled, monkeypatch):
     """Even past the grid check, the kernel never passes a NaN on: it stops with the element, time and input."""
     t = np.arange(64) * 1e-2
-    data = _grid_data(0.5, 1.0, t, np.sin(t) + 0.5, "causal")
+    data = grid_data(0.5, 1.0, t, np.sin(t) + 0.5, "causal")
     data["J1"][20:] = np.nan
     monkeypatch.setattr(simulator, "_check_grid", lambda data, element: None)
     with pytest.raises(FloatingPointError, match=r"non-finite output at t = 0.21 \(input e = "):
-        _run(data, 0.5, 1.0, 1.0, "paper", None, linear=True, compiled=compiled, element="FractionalHIGS(alpha=0.5)")
+        simulate_intervals(data, 0.5, 1.0, 1.0, "paper", None, linear=True, compiled=compiled, element="FractionalHIGS(alpha=0.5)")
 
 
 @pytest.mark.parametrize("alpha, omega_h, k_h", [(0.6, 1.3, 0.9), (1, 1, 1), (0, 1, 2), (0.3, 30, 0.7)])

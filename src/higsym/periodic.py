@@ -44,7 +44,7 @@ import numpy as np
 from ._params import finite_output
 from .timedomain.blocks import periodic_steady_state
 from .timedomain.operators import PeriodicSignal
-from .timedomain.simulator import _grid_data, _run
+from .timedomain.simulator import grid_data, simulate_intervals
 
 
 def _bernoulli_kinks(x: np.ndarray, d1: np.ndarray, d2: np.ndarray, T: float) -> np.ndarray:
@@ -121,8 +121,8 @@ class HIGSPeriodicMap:
     def _core(self, V: np.ndarray) -> np.ndarray:
         M, T = self.M, self.T
         v = np.fft.irfft(V * M, n=M)
-        data = _grid_data(self.alpha, self.omega_h, self.t, v, "periodic", periods=2)
-        u, mode, events, fallbacks = _run(data, self.alpha, self.omega_h, self.k_h, self.variant, None)
+        data = grid_data(self.alpha, self.omega_h, self.t, v, "periodic", periods=2)
+        u, mode, events, fallbacks = simulate_intervals(data, self.alpha, self.omega_h, self.k_h, self.variant, None)
         sig = PeriodicSignal(self.t, v)
         # the switches: (time, mode before, mode after), the stretch in force at T included
         times = np.array([ev[0] for ev in events])

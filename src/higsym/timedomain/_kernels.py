@@ -8,7 +8,7 @@ the reference and the fallback (numba not installed, or ``compiled=False``):
   terms as rows ``(C, p, offset)``), Brent's method transcribed from scipy's ``brentq.c`` so that
   every event time is the one ``scipy.optimize.brentq`` finds;
 * :func:`run_intervals`: the simulator's loop over the intervals
-  (:func:`higsym.timedomain.simulator._run`);
+  (:func:`higsym.timedomain.simulator.simulate_intervals`);
 * :func:`compressed_push`, :func:`full_push`: one sample into a
   :class:`~higsym.timedomain.memory.CompressedMemory` or
   :class:`~higsym.timedomain.memory.FullMemory` (their arrays, updated in place);
@@ -38,6 +38,11 @@ except ImportError:  # pragma: no cover - exercised without numba only
 
 def _jit(fn):
     return numba.njit(cache=True)(fn) if numba is not None else fn
+
+
+#: the decorator of every compiled kernel (numba's ``njit(cache=True)``, or nothing without numba), for the kernel
+#: modules beside this one (:mod:`higsym.timedomain.blocks`)
+jit = _jit
 
 
 def python(fn):
@@ -124,7 +129,7 @@ def _decide_at_zero(s, r, edot, k_h, tol_r):
 
 @_jit
 def initial_mode(e, edot, u, r, k_h, paper, tol_e, tol_u, tol_r):
-    """:func:`higsym.timedomain.events._initial_mode`."""
+    """:func:`higsym.timedomain.events.decide_initial_mode`."""
     s = _sign(e, tol_e)
     if s == 0:
         return _decide_at_zero(_sign(edot, tol_r), r, edot, k_h, tol_r)
@@ -512,7 +517,7 @@ def _grow(ev_t, ev_m, n):
 @_jit
 def run_intervals(t, e, d0, d1, J0, J1, r0, r1, graze, kink, power, first_terms, k_h, paper, tol_e, tol_u,
                   tol_r, u, mode, u_out, m_out):
-    """The loop of :func:`higsym.timedomain.simulator._run` over every interval.
+    """The loop of :func:`higsym.timedomain.simulator.simulate_intervals` over every interval.
 
     ``kink`` (empty: none) gives the ``tau**power`` term of each interval after the first,
     ``first_terms`` the first interval's terms. Fills ``u_out[1:], m_out[1:]``; returns

@@ -34,7 +34,7 @@ import numpy as np
 
 from .. import _params
 from . import _kernels as K
-from ._kernels import _jit
+from ._kernels import jit
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U
 
 #: core codes of :func:`run_block`
@@ -130,7 +130,7 @@ class LoopFeed:
         return feed
 
 
-@_jit
+@jit
 def feedback(Phi, X, KX, g_w, l_w, c_v, z_v, j, w, dw):
     """``X[j+1] = Phi X[j] + KX[j] + g_w*w + l_w*dw`` in scalar loops; returns ``c_v . X[j+1] + z_v[j+1]``.
 
@@ -151,7 +151,7 @@ def feedback(Phi, X, KX, g_w, l_w, c_v, z_v, j, w, dw):
     return v
 
 
-@_jit
+@jit
 def hold_response(A, b, tau, out):
     """``out = int_0^tau exp(A*s) ds b``: the linear parts' state at the end of ``tau`` after a unit step of the
     input whose column is ``b`` (the exact discretization of the piece of a step after a jump).
@@ -222,7 +222,7 @@ def hold_response(A, b, tau, out):
                 E[a, c] = Q[a, c]
 
 
-@_jit
+@jit
 def split_at_jump(A, b_w, tau, size, X, j, c_v, z_v, scratch):
     """The loop's step that ends at sample ``j`` split at a jump of the element's output by ``size``, ``tau``
     before the sample: ``X[j] += size*int_0^tau exp(A s) ds b_w`` (:func:`hold_response`; the step was
@@ -244,7 +244,7 @@ def split_at_jump(A, b_w, tau, size, X, j, c_v, z_v, scratch):
     return v
 
 
-@_jit
+@jit
 def exp_step(z):
     """``(exp(-z), (1 - exp(-z))/z, (z - 1 + exp(-z))/z**2)`` without cancellation (the reset flow's; higsym.reset
     runs the same function in Python).
@@ -268,12 +268,12 @@ def exp_step(z):
     return math.exp(-z), -math.expm1(-z) / z, (z + math.expm1(-z)) / (z * z)
 
 
-@_jit
+@jit
 def _reset_flow(wr, x, a, b, dt, ez, p, g):
     return ez * x + dt * (a * p + (b - a) * g)
 
 
-@_jit
+@jit
 def reset_step(v, rs):
     """One sample of :class:`higsym.reset.ResetRunner` on its slots ``rs`` (``R_*``); returns ``k*x``.
 
@@ -305,7 +305,7 @@ def reset_step(v, rs):
     return rs[R_K] * rs[R_X]
 
 
-@_jit
+@jit
 def reset_amend(v, rs):
     """The last sample of :func:`reset_step`, if it reset, again with its input ``v``: the reset kept where it
     was located, the state after it flowing on to ``v`` (a sample without a reset is left as it was);
@@ -327,7 +327,7 @@ def reset_amend(v, rs):
     return rs[R_K] * rs[R_X]
 
 
-@_jit
+@jit
 def _push_filter(kind, f, x):
     """One sample into a composite's filter (``kind`` a ``FILTER_*`` code, ``f`` its slots or memory buffer)."""
     if kind == FILTER_IDENTITY:
@@ -342,12 +342,12 @@ def _push_filter(kind, f, x):
     return K.full_push(f, x)[0]
 
 
-@_jit
+@jit
 def _filter_full(kind, f):
     return kind == FILTER_FULL and int(f[K.M_J]) + 1 >= int(f[K.M_SIZE])
 
 
-@_jit
+@jit
 def run_block(core, fs, ist, mem, ev_t, ev_m, cp, akind, af, pkind, pf, lkind, lf, Phi, X, KX, g_w, l_w, c_v, z_v,
               A, b_w, w, mode, jt, js, j0, v, w_prev, rel_e, rel_u, rel_r):
     """Samples ``j0 ..`` of the loop (:class:`LoopFeed`) with the runner ``w = after(weight*core(v)) +

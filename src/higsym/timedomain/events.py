@@ -36,7 +36,7 @@ How each case is resolved (all within one interval, with a bounded number of sub
   ``e = 0`` conditions (the sign of ``r`` against ``[0, k_h*de/dt]``) pick the next mode;
 * grazing and sliding: after leaving a face, the integrator must move farther than
   ``tol_u`` (and, for an input linear between samples, than its interpolation error,
-  ``_graze_tolerance``) into the sector before the departure counts; otherwise the output
+  ``graze_tolerance``) into the sector before the departure counts; otherwise the output
   slides along the face for the rest of the interval, so a touch of the condition's zero
   never toggles the mode (the Zeno-like chattering of a literal implementation);
 * after :data:`MAX_SUB_EVENTS` events in one interval the rest of it is taken by the
@@ -93,7 +93,7 @@ def _decide_at_zero(s: int, r: float, edot: float, k_h: float, tol_r: float) -> 
     return INTEGRATOR
 
 
-def _initial_mode(e: float, edot: float, u: float, r: float, k_h: float, paper: bool,
+def decide_initial_mode(e: float, edot: float, u: float, r: float, k_h: float, paper: bool,
                  tol_e: float, tol_u: float, tol_r: float) -> int:
     """The mode of the state ``(e, de/dt, u)`` with integrator rate ``r`` (``u`` in the sector)."""
     s = _sign(e, tol_e)
@@ -106,7 +106,7 @@ def _initial_mode(e: float, edot: float, u: float, r: float, k_h: float, paper: 
     return INTEGRATOR
 
 
-def _initial_output(alpha: float, omega_h: float, k_h: float, e0: float, u0, tol_u: float) -> float:
+def initial_output(alpha: float, omega_h: float, k_h: float, e0: float, u0, tol_u: float) -> float:
     """The output at the first sample: ``u0`` (``None``: at rest, 0), checked against the sector.
 
     For ``alpha = 0`` the integrator mode is algebraic (``x_h = omega_h*e``, eq. ``eq.FrHIGSSS``),
@@ -149,7 +149,7 @@ class Interval:
 
     def __init__(self, h, e0, e1, d0, d1, J0, J1, r0, r1, graze=0.0, terms=()):
         self.h, self.e0, self.e1, self.d0, self.d1 = h, e0, e1, d0, d1
-        self.graze = graze  # departures from a face smaller than this are slides (see _graze_tolerance)
+        self.graze = graze  # departures from a face smaller than this are slides (see graze_tolerance)
         if not math.isfinite(r0):  # a rate unbounded at t0 that no term carries: the secant
             r0 = (J1 - J0) / h
         self.sJ0, self.sJ1, self.sr0, self.sr1 = J0, J1, r0, r1
@@ -197,40 +197,40 @@ class Interval:
         return v + self._rate(tau) if self.terms else v
 
 
-def _causal_terms(alpha: float, omega_h: float, kink: float, step: float = 0.0) -> tuple:
+def causal_terms(alpha: float, omega_h: float, kink: float, step: float = 0.0) -> tuple:
     """The closed-form terms of an interval of a piecewise-linear input (``0 < alpha < 1``).
 
     ``kink``: the change of slope at the interval's start (the slope itself on the first
     interval, the input being at rest before it): ``omega_h*kink*tau**(1+alpha)/Gamma(2+alpha)``.
     ``step``: ``e(t0)`` on the first interval: ``omega_h*step*tau**alpha/Gamma(1+alpha)``.
     """
-    terms = ((_kink_coefficient(alpha, omega_h, kink), 1 + alpha, 0.0),) if kink else ()
+    terms = ((kink_coefficient(alpha, omega_h, kink), 1 + alpha, 0.0),) if kink else ()
     if step:
-        terms += ((_step_coefficient(alpha, omega_h, step), alpha, 0.0),)
+        terms += ((step_coefficient(alpha, omega_h, step), alpha, 0.0),)
     return terms
 
 
-def _kink_coefficient(alpha: float, omega_h: float, kink):
+def kink_coefficient(alpha: float, omega_h: float, kink):
     """``C`` of the term ``C*tau**(1+alpha)`` that a change of slope ``kink`` puts into ``J`` (floats or arrays)."""
-    return omega_h * kink * _gammas(alpha)[1]
+    return omega_h * kink * gamma_factors(alpha)[1]
 
 
-def _step_coefficient(alpha: float, omega_h: float, step):
+def step_coefficient(alpha: float, omega_h: float, step):
     """``C`` of the term ``C*tau**alpha`` that a step ``e(t0)`` from rest puts into ``J``."""
-    return omega_h * step * _gammas(alpha)[0]
+    return omega_h * step * gamma_factors(alpha)[0]
 
 
 @functools.lru_cache(maxsize=64)
-def _gammas(alpha: float) -> tuple[float, float]:
+def gamma_factors(alpha: float) -> tuple[float, float]:
     return 1 / math.gamma(1 + alpha), 1 / math.gamma(2 + alpha)
 
 
-def _terms_at_end(terms: tuple, h: float) -> tuple[float, float]:
+def terms_at_end(terms: tuple, h: float) -> tuple[float, float]:
     """``(J, r)`` of ``terms`` at ``tau = h`` (what a memory's totals include of them)."""
     return (sum(C * h**p for C, p, _ in terms), sum(C * p * h ** (p - 1) for C, p, _ in terms))
 
 
-def _graze_tolerance(k_h: float, e_prev: float, e0: float, e1: float, J_prev: float, J0: float, J1: float) -> float:
+def graze_tolerance(k_h: float, e_prev: float, e0: float, e1: float, J_prev: float, J0: float, J1: float) -> float:
     """Departures from a face below this are slides, for an input linear between samples.
 
     The kinks of a piecewise-linear input make the integrator leave a face it would slide
@@ -401,7 +401,7 @@ def _catch_up(mode, u, iv, a, k_h, paper, tol_e, tol_u, tol_r, switch):
     cand = u + iv.J1 - iv.J(a) if mode == INTEGRATOR else (k_h * e1 if mode == UPPER_GAIN else 0.0)
     lo, hi = (0.0, k_h * e1) if e1 > 0 else (k_h * e1, 0.0)
     u = min(max(cand, lo), hi)
-    mode = _initial_mode(e1, iv.d1, u, iv.r1, k_h, paper, tol_e, tol_u, tol_r)
+    mode = decide_initial_mode(e1, iv.d1, u, iv.r1, k_h, paper, tol_e, tol_u, tol_r)
     switch(iv.h, mode)
     return _finish(mode, u, iv, k_h, tol_e, tol_r, switch, fallback=True)
 

@@ -45,11 +45,11 @@ from .events import (
     LOWER_GAIN,
     UPPER_GAIN,
     Interval,
-    _graze_tolerance,
-    _initial_mode,
-    _initial_output,
-    _kink_coefficient,
-    _step_coefficient,
+    graze_tolerance,
+    decide_initial_mode,
+    initial_output,
+    kink_coefficient,
+    step_coefficient,
     advance,
 )
 from .operators import PeriodicSignal, causal_integral_and_rate
@@ -129,14 +129,14 @@ def _axes(ax, panels: int, figsize) -> list:
     return axes
 
 
-def _grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1) -> dict:
+def grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, method: str, periods: int = 1) -> dict:
     """What the interval kernel needs on the grid, as arrays over the samples or the intervals.
 
     ``t, e, J`` on the samples; ``d0, d1, r0, r1`` (one-sided ``de/dt`` and ``r`` at each
     interval's ends) and ``J0, J1`` (the drive at the ends without the closed-form terms) on
     the intervals; for a causal ``0 < alpha < 1`` also ``kink`` (the coefficient of each
     interval's ``tau**(1+alpha)`` term) and ``step`` (that of the first interval's
-    ``tau**alpha`` term), see ``_causal_terms``.
+    ``tau**alpha`` term), see ``causal_terms``.
     """
     h = float(t[1] - t[0])
     q = 1.0 - alpha
@@ -160,10 +160,10 @@ def _grid_data(alpha: float, omega_h: float, t: np.ndarray, e: np.ndarray, metho
     J, r = omega_h * Jm, omega_h * rm
     out = dict(t=t, e=e, J=J, J0=J[:-1], J1=J[1:].copy(), d0=slope, d1=slope, r0=r[:-1].copy(), r1=r[1:].copy())
     if alpha < 1:
-        kink = _kink_coefficient(alpha, omega_h, np.diff(slope, prepend=0.0))
+        kink = kink_coefficient(alpha, omega_h, np.diff(slope, prepend=0.0))
         out["J1"] -= kink * h ** (1 + alpha)
         out["r1"] -= kink * (1 + alpha) * h**alpha
-        step = _step_coefficient(alpha, omega_h, float(e[0]))
+        step = step_coefficient(alpha, omega_h, float(e[0]))
         out["J1"][0] -= step * h**alpha
         out["r1"][0] -= step * alpha * h ** (alpha - 1)
         if step:
@@ -215,12 +215,12 @@ def _raise_status(status: int, element: str, t: float, e: float) -> None:
     raise RuntimeError(f"{element}: an event's root search failed to converge after 100 iterations at t = {t!r}")
 
 
-def _run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, linear: bool = False,
+def simulate_intervals(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0, linear: bool = False,
          compiled: bool | None = None, element: str | None = None):
-    """The event loop over the intervals of :func:`_grid_data`; returns ``(u, mode, events, fallbacks)``.
+    """The event loop over the intervals of :func:`grid_data`; returns ``(u, mode, events, fallbacks)``.
 
     ``linear``: the input is linear between samples (``method="causal"``), so departures from
-    a face within its interpolation error are slides (``_graze_tolerance``). ``compiled``: the
+    a face within its interpolation error are slides (``graze_tolerance``). ``compiled``: the
     loop compiled by numba (:func:`higsym.timedomain._kernels.run_intervals`; ``None``, the
     default, when numba is installed) or the Python loop over
     :func:`~higsym.timedomain.events.advance`; the two give the same trajectory. A non-finite
@@ -237,7 +237,7 @@ def _run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0,
     scale_r = max(float(finite_r.max()) if finite_r.size else 0.0, k_h * float(np.max(np.abs(d0))), 1e-300)
     tol_e, tol_u, tol_r = REL_TOL_E * scale_e, REL_TOL_U * k_h * scale_e, REL_TOL_R * scale_r
     e0 = float(e[0])
-    u = _initial_output(alpha, omega_h, k_h, e0, u0, tol_u)
+    u = initial_output(alpha, omega_h, k_h, e0, u0, tol_u)
     n = t.size
     h = float(t[1] - t[0])
     kink = data.get("kink")
@@ -247,13 +247,13 @@ def _run(data: dict, alpha: float, omega_h: float, k_h: float, variant: str, u0,
     iv0 = Interval(h, e0, float(e[1]), float(d0[0]), float(data["d1"][0]), float(data["J0"][0]),
                    float(data["J1"][0]), float(r0[0]), float(data["r1"][0]), 0.0, first_terms)
     # a rate unbounded at t0 (a step into alpha < 1) is the first interval's step term, read near t0
-    mode = _initial_mode(e0, iv0.d0, u, iv0.r0, k_h, paper, tol_e, tol_u, tol_r)
+    mode = decide_initial_mode(e0, iv0.d0, u, iv0.r0, k_h, paper, tol_e, tol_u, tol_r)
     u_out = np.empty(n)
     m_out = np.empty(n, dtype=np.int8)
     u_out[0], m_out[0] = u, mode
     gz = np.zeros(n - 1)
     if linear:
-        gz[1:] = _graze_tolerance(k_h, e[:-2], e[1:-1], e[2:], J[:-2], J[1:-1], J[2:])
+        gz[1:] = graze_tolerance(k_h, e[:-2], e[1:-1], e[2:], J[:-2], J[1:-1], J[2:])
     if compiled:
         arrays = [np.ascontiguousarray(data[k], dtype=float) for k in ("t", "e", "d0", "d1", "J0", "J1", "r0", "r1")]
         kinks = np.zeros(0) if kink is None else np.ascontiguousarray(kink, dtype=float)
@@ -358,9 +358,9 @@ def simulate(element, t, e, method: str = "periodic", variant: str = "paper", u0
         raise ValueError(f"periods applies to method='periodic' only; got periods={periods} with method='causal'")
     if u0 is not None:
         u0 = check_finite_scalar("u0", u0)
-    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported by _run, naming where
-        data = _grid_data(alpha, omega_h, t, e, method, periods)
-    u, mode, events, fallbacks = _run(data, alpha, omega_h, k_h, variant, u0, linear=method == "causal",
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported by simulate_intervals, naming where
+        data = grid_data(alpha, omega_h, t, e, method, periods)
+    u, mode, events, fallbacks = simulate_intervals(data, alpha, omega_h, k_h, variant, u0, linear=method == "causal",
                                       compiled=compiled, element=repr(element))
     return Simulation(t=data["t"], e=data["e"], u=u, mode=mode, events=events, method=method, variant=variant,
                       fallbacks=fallbacks)

@@ -31,12 +31,12 @@ from .blocks import Block, drive
 from .events import (
     INTEGRATOR,
     Interval,
-    _causal_terms,
-    _gammas,
-    _graze_tolerance,
-    _initial_mode,
-    _initial_output,
-    _terms_at_end,
+    causal_terms,
+    gamma_factors,
+    graze_tolerance,
+    decide_initial_mode,
+    initial_output,
+    terms_at_end,
     advance,
 )
 from .memory import MEMORIES, CompressedMemory, FullMemory, make_memory
@@ -152,9 +152,9 @@ class Stepper:
         elif self._C:
             near, far = (hi, lo) if self.impulse * e0 > 0 else (lo, hi)
             self.u = near
-            if _initial_mode(e0, slope, near, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r) == INTEGRATOR:
+            if decide_initial_mode(e0, slope, near, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r) == INTEGRATOR:
                 self.u = far  # the memory term's unbounded fall carries the output across the sector at once
-        self.mode = _initial_mode(e0, slope, self.u, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r)
+        self.mode = decide_initial_mode(e0, slope, self.u, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r)
         self.events.append((0.0, self.mode))
 
     def step(self, e: float) -> float:
@@ -167,20 +167,20 @@ class Stepper:
         tol_e = REL_TOL_E * max(self.scale_e, 1e-300)
         tol_u = REL_TOL_U * self.k_h * max(self.scale_e, 1e-300)
         if self.j < 0:  # the first sample: the state starts here
-            self.u = _initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0, tol_u)
+            self.u = initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0, tol_u)
         else:
             slope = (e - self.e) / self.h
             if math.isfinite(r):
                 self.scale_r = max(self.scale_r, abs(r), self.k_h * abs(slope))
             tol_r = REL_TOL_R * max(self.scale_r, 1e-300)
             start = self.j * self.h
-            graze = (_graze_tolerance(self.k_h, self._e_prev, self.e, e, self._J_prev, self.J, J)
+            graze = (graze_tolerance(self.k_h, self._e_prev, self.e, e, self._J_prev, self.J, J)
                      if self.j >= 1 else 0.0)
             J0, J1, r0, r1, terms = self.J, J, r_prev, r, ()
             if 0 < self.alpha < 1:  # the kink (and the step at t0) in closed form, as simulate does
-                terms = _causal_terms(self.alpha, self.omega_h, slope - self._slope,
+                terms = causal_terms(self.alpha, self.omega_h, slope - self._slope,
                                      self.e if self.j == 0 else 0.0)
-                dJ, dr = _terms_at_end(terms, self.h)
+                dJ, dr = terms_at_end(terms, self.h)
                 J1, r1 = J1 - dJ, r1 - dr
                 if self.j == 0 and self.e:
                     r0 = 0.0
@@ -304,7 +304,7 @@ class _CompiledStepper(Stepper):
         fs[K.S_ALPHA], fs[K.S_WH], fs[K.S_KH], fs[K.S_H] = self.alpha, self.omega_h, self.k_h, self.h
         fs[K.S_C], fs[K.S_IMPULSE] = self._C, self.impulse
         if 0 < self.alpha < 1:
-            fs[K.S_G1], fs[K.S_G2] = _gammas(self.alpha)
+            fs[K.S_G1], fs[K.S_G2] = gamma_factors(self.alpha)
         ist[K.I_PAPER] = self.paper
         kind = {type(None): 0, FullMemory: 1, CompressedMemory: 2}[type(self.memory)]
         ist[K.I_MEM] = kind
@@ -334,7 +334,7 @@ class _CompiledStepper(Stepper):
             raise ValueError(f"e must be finite; got {e} at sample {self.j + 1}")
         if not self._started:  # the first sample: the state starts here (u0 checked against the sector)
             scale_e = max(self.scale_e, abs(e))
-            self.u = _initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0,
+            self.u = initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0,
                                      REL_TOL_U * self.k_h * max(scale_e, 1e-300))
             self._started = True
         u = K.stepper_step(e, self._fs, self._ist, self._mem, self._ev_t, self._ev_m, REL_TOL_E, REL_TOL_U, REL_TOL_R)
