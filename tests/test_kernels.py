@@ -6,7 +6,7 @@ from scipy.signal import butter, lfilter
 
 from higsym import FractionalHIGS
 from higsym.timedomain import _kernels, simulator
-from higsym.timedomain.simulator import grid_data, simulate_intervals, simulate
+from higsym.timedomain.simulator import grid_data, simulate, simulate_intervals
 
 pytestmark = pytest.mark.skipif(not _kernels.ENABLED, reason="numba is not installed: no compiled path to check")
 
@@ -86,7 +86,8 @@ def test_a_non_finite_output_of_the_kernel_is_a_floating_point_error(compiled, m
     data["J1"][20:] = np.nan
     monkeypatch.setattr(simulator, "_check_grid", lambda data, element: None)
     with pytest.raises(FloatingPointError, match=r"non-finite output at t = 0.21 \(input e = "):
-        simulate_intervals(data, 0.5, 1.0, 1.0, "paper", None, linear=True, compiled=compiled, element="FractionalHIGS(alpha=0.5)")
+        simulate_intervals(data, 0.5, 1.0, 1.0, "paper", None, linear=True, compiled=compiled,
+                           element="FractionalHIGS(alpha=0.5)")
 
 
 @pytest.mark.parametrize("alpha, omega_h, k_h", [(0.6, 1.3, 0.9), (1, 1, 1), (0, 1, 2), (0.3, 30, 0.7)])

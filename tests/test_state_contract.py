@@ -12,7 +12,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from higsym import FORE, CleggIntegrator, Composite, FractionalHIGS, GeneralizedHIGS, HIGS, LowPass, ParallelHIGS
+from higsym import FORE, HIGS, CleggIntegrator, Composite, FractionalHIGS, GeneralizedHIGS, LowPass, ParallelHIGS
 from higsym.cglp import higs_cglp, reset_cglp
 from higsym.discrete import DiscreteGeneralizedHIGS, DiscreteHIGS
 from higsym.element import STATE_METHODS, ElementBase, check_state_contract, runner_memories

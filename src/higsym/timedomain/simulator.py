@@ -45,12 +45,12 @@ from .events import (
     LOWER_GAIN,
     UPPER_GAIN,
     Interval,
-    graze_tolerance,
+    advance,
     decide_initial_mode,
+    graze_tolerance,
     initial_output,
     kink_coefficient,
     step_coefficient,
-    advance,
 )
 from .operators import PeriodicSignal, causal_integral_and_rate
 

@@ -31,13 +31,13 @@ from .blocks import Block, drive
 from .events import (
     INTEGRATOR,
     Interval,
+    advance,
     causal_terms,
+    decide_initial_mode,
     gamma_factors,
     graze_tolerance,
-    decide_initial_mode,
     initial_output,
     terms_at_end,
-    advance,
 )
 from .memory import MEMORIES, CompressedMemory, FullMemory, make_memory
 from .operators import reciprocal_gamma
