@@ -29,7 +29,7 @@ unknowns *and* the drive's frequency ``omega``:
 * :func:`steady_states`: every orbit found at one frequency, period-``T`` and subharmonic, with its
   period, stability verdict and how it was found.
 * :func:`check_on_orbit`: an orbit against the loop's own sampled recurrence with the memory
-  compressed (:class:`~higsym.orbit._CompressedPeriodMap`, the route of
+  compressed (:class:`~higsym.orbits.periodmap.InfinitePastPeriodMap`, the route of
   :meth:`~higsym.orbit.PeriodicOrbit.stability`) iterated for many periods from the orbit's state:
   the FFT of the last period against the orbit, Richardson-extrapolated in the step, and the
   deviation's ratio per period (the approach rate).

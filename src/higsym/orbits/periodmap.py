@@ -7,16 +7,11 @@ one whose memories hold the orbit's infinite periodic past (:class:`InfinitePast
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.linalg import expm
 
 from ..element import check_state_contract, runner_memories
-
-if TYPE_CHECKING:
-    from .orbit import PeriodicOrbit
-
 
 
 class CompressedPeriodMap:
@@ -41,7 +36,7 @@ class CompressedPeriodMap:
         When the element's runner lacks the explicit state (:func:`~higsym.element.check_state_contract`).
     """
 
-    def __init__(self, orbit: "PeriodicOrbit", steps: int, history: int):
+    def __init__(self, orbit, steps: int, history: int):  # orbit: a higsym.orbits.orbit.PeriodicOrbit
         loop, w = orbit.loop, orbit.omega
         ls = loop.linear_system
         self.loop, self.M = loop, int(steps)
@@ -155,7 +150,7 @@ def linear_state_on_orbit(loop, harmonics: dict, base: float, drive_harmonic: in
     ``base``, the drive ``amplitude*sin`` at harmonic ``drive_harmonic``): ``X_k = (j*k*base - A)^-1 B U_k``
     over the odd harmonics or, with ``every_harmonic``, over all of them plus the mean state (``A x + B u = 0``
     with the loop's signals' means). :class:`PeriodicOrbit` (``drive_harmonic = 1``) and the subharmonic
-    orbits of :mod:`higsym.bifurcation` (``base = omega/k``, the drive at harmonic ``k``) share it."""
+    orbits of :mod:`higsym.orbits.subharmonic` (``base = omega/k``, the drive at harmonic ``k``) share it."""
     H = harmonics
     k = np.arange(H["e"].size)
     sel = k[((k % 2 == 1) | bool(every_harmonic)) & (k < k[-1]) & (k > 0)]
@@ -216,7 +211,8 @@ def period_map_multipliers(period_map, z0: np.ndarray, size: np.ndarray) -> np.n
 #: then each memory set to the periodic steady state of what it took in that period; a memory fed by another (the
 #: filter behind the core) is exact once the one before it is, so the rounds repeat until the states stand still
 PAST_ROUNDS = 4
-#: a memory's exponentials slower than this over a period are lumped into one decaying mode (:func:`_lump_slow_modes`)
+#: a memory's exponentials slower than this over a period are lumped into one decaying mode
+#: (:meth:`~higsym.timedomain.memory.CompressedMemory.lump_slow_modes`)
 SLOW_MODES = 1e-6
 
 
@@ -258,7 +254,7 @@ class InfinitePastPeriodMap(RecordedPeriodMap):
     modes, whose multipliers are 0).
     """
 
-    def __init__(self, orbit: PeriodicOrbit, steps: int, history: int, rounds: int = PAST_ROUNDS):
+    def __init__(self, orbit, steps: int, history: int, rounds: int = PAST_ROUNDS):
         super().__init__(orbit, steps, history)
         M, h, s = self.M, self.h, self.start
         v = self.orbit_input(orbit, M)

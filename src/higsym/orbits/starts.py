@@ -79,7 +79,7 @@ def odd_at(element, V: np.ndarray) -> tuple[bool, float | None]:
     """``(odd, defect)`` of the periodic map ``element``: as it says (:func:`declared_oddness`, ``defect``
     ``None``), else from its output at the half-wave antisymmetric input ``V`` (``defect``: the output's mean and
     even harmonics over its odd ones, odd below :data:`ODD_BELOW`). :func:`element_oddness` and the subharmonic orbits
-    of :mod:`higsym.bifurcation` share it."""
+    of :mod:`higsym.orbits.subharmonic` share it."""
     declared = declared_oddness(element)
     if declared is not None:
         return declared, None
