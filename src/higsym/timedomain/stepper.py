@@ -13,6 +13,7 @@ advances the state across each interval with the same mode logic,
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -30,13 +31,13 @@ from .blocks import Block, drive
 from .events import (
     INTEGRATOR,
     Interval,
-    _causal_terms,
-    _gammas,
-    _graze_tolerance,
-    _initial_mode,
-    _initial_output,
-    _terms_at_end,
     advance,
+    causal_terms,
+    decide_initial_mode,
+    gamma_factors,
+    graze_tolerance,
+    initial_output,
+    terms_at_end,
 )
 from .memory import MEMORIES, CompressedMemory, FullMemory, make_memory
 from .operators import reciprocal_gamma
@@ -151,9 +152,9 @@ class Stepper:
         elif self._C:
             near, far = (hi, lo) if self.impulse * e0 > 0 else (lo, hi)
             self.u = near
-            if _initial_mode(e0, slope, near, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r) == INTEGRATOR:
+            if decide_initial_mode(e0, slope, near, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r) == INTEGRATOR:
                 self.u = far  # the memory term's unbounded fall carries the output across the sector at once
-        self.mode = _initial_mode(e0, slope, self.u, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r)
+        self.mode = decide_initial_mode(e0, slope, self.u, iv.r0, self.k_h, self.paper, tol_e, tol_u, tol_r)
         self.events.append((0.0, self.mode))
 
     def step(self, e: float) -> float:
@@ -166,20 +167,20 @@ class Stepper:
         tol_e = REL_TOL_E * max(self.scale_e, 1e-300)
         tol_u = REL_TOL_U * self.k_h * max(self.scale_e, 1e-300)
         if self.j < 0:  # the first sample: the state starts here
-            self.u = _initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0, tol_u)
+            self.u = initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0, tol_u)
         else:
             slope = (e - self.e) / self.h
             if math.isfinite(r):
                 self.scale_r = max(self.scale_r, abs(r), self.k_h * abs(slope))
             tol_r = REL_TOL_R * max(self.scale_r, 1e-300)
             start = self.j * self.h
-            graze = (_graze_tolerance(self.k_h, self._e_prev, self.e, e, self._J_prev, self.J, J)
+            graze = (graze_tolerance(self.k_h, self._e_prev, self.e, e, self._J_prev, self.J, J)
                      if self.j >= 1 else 0.0)
             J0, J1, r0, r1, terms = self.J, J, r_prev, r, ()
             if 0 < self.alpha < 1:  # the kink (and the step at t0) in closed form, as simulate does
-                terms = _causal_terms(self.alpha, self.omega_h, slope - self._slope,
+                terms = causal_terms(self.alpha, self.omega_h, slope - self._slope,
                                      self.e if self.j == 0 else 0.0)
-                dJ, dr = _terms_at_end(terms, self.h)
+                dJ, dr = terms_at_end(terms, self.h)
                 J1, r1 = J1 - dJ, r1 - dr
                 if self.j == 0 and self.e:
                     r0 = 0.0
@@ -199,6 +200,78 @@ class Stepper:
         self._e_prev, self._J_prev = self.e, self.J
         self.e, self.J, self.r = e, J, r
         return self.u
+
+    #: the names of the stepper's own states in :meth:`state_vector`, in order
+    STATES = ("u", "e", "J", "r", "e_prev", "J_prev", "slope")
+
+    def state_vector(self) -> np.ndarray:
+        """The stepper's finite state: :attr:`STATES` (the last sample's output, input, memory term ``J`` and rate
+        ``r``, the input and ``J`` one sample before, the last interval's slope), then its compressed memory's
+        (:meth:`~higsym.timedomain.memory.CompressedMemory.state_vector`). The sample count, the tolerances'
+        scales, the mode and the events are its context: :meth:`copy` keeps them, :meth:`load_state` leaves them.
+
+        Examples
+        --------
+        >>> from higsym import FractionalHIGS
+        >>> st = Stepper(FractionalHIGS(0.5, 1, 1), h=1e-2, steps=100)
+        >>> for x in np.sin(np.arange(40) * 0.1):
+        ...     _ = st.step(x)
+        >>> c = st.copy()
+        >>> c.load_state(np.zeros(st.state_vector().size)); c.load_state(st.state_vector())
+        >>> c.step(0.2) == st.step(0.2)
+        True
+        """
+        own = np.array([self.u, self.e, self.J, self.r, self._e_prev, self._J_prev, self._slope], dtype=float)
+        return own if self.memory is None else np.concatenate([own, self.memory.state_vector()])
+
+    def load_state(self, vector) -> None:
+        """Set the state in :meth:`state_vector`'s layout (the rest of the stepper kept)."""
+        v = np.asarray(vector, dtype=float)
+        size = len(self.STATES) + (self.memory.state_vector().size if self.memory is not None else 0)
+        if v.shape != (size,):
+            raise ValueError(f"vector must hold {size} numbers (Stepper.state_vector); got shape {v.shape}")
+        self.u, self.e, self.J, self.r, self._e_prev, self._J_prev, self._slope = (float(x) for x in v[:7])
+        if self.memory is not None:
+            self.memory.load_state(v[7:])
+
+    def copy(self) -> "Stepper":
+        """An independent stepper in the same state (memory, counters and events its own)."""
+        new = copy.copy(self)
+        new.memory = self.memory.copy() if self.memory is not None else None
+        new._own_copies()
+        return new
+
+    def _own_copies(self) -> None:
+        self.events = list(self.events)
+
+    def memories(self) -> tuple:
+        """The fractional memory whose states end :meth:`state_vector` (none for ``alpha`` 0 or 1)."""
+        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
+
+    def set_periodic_past(self, records: list) -> list:
+        """The memory set to the infinite periodic past of its input
+        (:meth:`~higsym.timedomain.memory.CompressedMemory.set_periodic_past` of ``records[0]``) and the memory
+        term at the last two samples (``J``, ``J_prev``) and the rate ``r`` moved with it; returns
+        ``[(dH, dK)]``, the changes of the memory's states.
+
+        Examples
+        --------
+        >>> from higsym import FractionalHIGS
+        >>> st = Stepper(FractionalHIGS(0.5, 1, 1), h=1e-2, steps=100)
+        >>> for x in np.sin(np.arange(40) * 0.1):
+        ...     _ = st.step(x)
+        >>> [dH.size for dH, dK in st.set_periodic_past([np.zeros(11)])] == [st.memory.E.size]
+        True
+        """
+        mem = self.memory
+        x0 = mem.x0
+        dH, dK = mem.set_periodic_past(records[0])
+        w = self.omega_h
+        self.J += w * float(mem.w_far @ dH)
+        back = np.divide(dH, mem.E, out=np.zeros_like(dH), where=mem.E > 0)  # one sample before
+        self._J_prev += w * float(mem.w_far @ back)
+        self.r += w * (float(mem.w_far @ dK) - x0 * mem.kernel(mem.j * mem.h))
+        return [(dH, dK)]
 
 
 class _Slot:
@@ -231,12 +304,17 @@ class _CompiledStepper(Stepper):
         fs[K.S_ALPHA], fs[K.S_WH], fs[K.S_KH], fs[K.S_H] = self.alpha, self.omega_h, self.k_h, self.h
         fs[K.S_C], fs[K.S_IMPULSE] = self._C, self.impulse
         if 0 < self.alpha < 1:
-            fs[K.S_G1], fs[K.S_G2] = _gammas(self.alpha)
+            fs[K.S_G1], fs[K.S_G2] = gamma_factors(self.alpha)
         ist[K.I_PAPER] = self.paper
         kind = {type(None): 0, FullMemory: 1, CompressedMemory: 2}[type(self.memory)]
         ist[K.I_MEM] = kind
         self._mem = self.memory._buf if kind else np.zeros(1)
         self._started = False
+
+    def _own_copies(self) -> None:
+        self._fs, self._ist = self._fs.copy(), self._ist.copy()
+        self._ev_t, self._ev_m = self._ev_t.copy(), self._ev_m.copy()
+        self._mem = self.memory._buf if self.memory is not None else np.zeros(1)
 
     @property
     def events(self) -> list:
@@ -256,7 +334,7 @@ class _CompiledStepper(Stepper):
             raise ValueError(f"e must be finite; got {e} at sample {self.j + 1}")
         if not self._started:  # the first sample: the state starts here (u0 checked against the sector)
             scale_e = max(self.scale_e, abs(e))
-            self.u = _initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0,
+            self.u = initial_output(self.alpha, self.omega_h, self.k_h, e, self.u0,
                                      REL_TOL_U * self.k_h * max(scale_e, 1e-300))
             self._started = True
         u = K.stepper_step(e, self._fs, self._ist, self._mem, self._ev_t, self._ev_m, REL_TOL_E, REL_TOL_U, REL_TOL_R)
