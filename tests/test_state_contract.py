@@ -255,6 +255,12 @@ def test_the_loop_hands_its_linear_system_over_as_one_read_only_object():
         ls.A[0, 0] = 1.0
     with pytest.raises(TypeError):
         ls.IN["w"] = 0
+    import pickle  # the loop goes to worker processes (reproduce, executors): its system travels with it
+
+    back = pickle.loads(pickle.dumps(loop)).linear_system
+    assert back.IN == ls.IN and back.OUT == ls.OUT and np.array_equal(back.A, ls.A) and not back.A.flags.writeable
+    with pytest.raises(TypeError):
+        back.OUT["v"] = 0
     G = loop.linear_system_seen_by_element()
     w = np.array([0.3, 2.0])
     # the loop seen by the element, from the typed system, against the transfer functions: v = -pre*P*post/(1+...) w

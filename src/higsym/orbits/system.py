@@ -44,6 +44,11 @@ class LinearSystem:
     OUT: Mapping[str, int]
     modelled: bool = True
 
+    def __reduce__(self):
+        # a mappingproxy does not pickle: the loop (and its system) goes to worker processes, so the indices
+        # travel as plain dicts and are frozen again on arrival
+        return (_rebuild, (self.A, self.B, self.Cz, self.Dz, self.nx, dict(self.IN), dict(self.OUT), self.modelled))
+
     @classmethod
     def of(cls, A, B, Cz, Dz, IN: Mapping[str, int], OUT: Mapping[str, int]) -> "LinearSystem":
         """The system of these matrices (copied, read-only) and signal indices.
@@ -70,6 +75,11 @@ class LinearSystem:
         ni, nz = len(IN), len(OUT)
         return cls(_frozen(np.zeros((0, 0))), _frozen(np.zeros((0, ni))), _frozen(np.zeros((nz, 0))),
                    _frozen(np.zeros((nz, ni))), 0, MappingProxyType(dict(IN)), MappingProxyType(dict(OUT)), False)
+
+
+def _rebuild(A, B, Cz, Dz, nx, IN, OUT, modelled) -> LinearSystem:
+    return LinearSystem(_frozen(A), _frozen(B), _frozen(Cz), _frozen(Dz), int(nx), MappingProxyType(IN),
+                        MappingProxyType(OUT), bool(modelled))
 
 
 __all__ = ["LinearSystem"]
