@@ -3,7 +3,7 @@
 import mpmath
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from strategies import params
 
 from higsym import FractionalHIGS, coefficients, describing_function, hosidf, quadrature
@@ -13,6 +13,7 @@ ODD_TO_101 = list(range(1, 102, 2))
 
 @settings(max_examples=8)
 @given(params)
+@example((1.66e-267, 0.1, 1.0, 1.0))  # found by hypothesis (issue 31): route 2's root search at subnormal alpha
 def test_closed_form_matches_quadrature_dps40(p):
     alpha, wh, kh, w = p
     quad = quadrature.coefficients(alpha, wh, kh, ODD_TO_101, w, dps=40)

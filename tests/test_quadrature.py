@@ -6,6 +6,7 @@ import pytest
 
 from higsym import quadrature
 from higsym.harmonics import coefficients as closed_form
+from higsym.switching import switching_angle
 from higsym.verification import VerificationUnresolved, verify
 
 NS = [1, 3, 5, 25, 101]
@@ -78,6 +79,43 @@ def test_exact_zeros_come_out_exact():
 def test_other_regimes_and_amplitudes_per_coefficient():
     for point in (("0.5", "0.3", "1", "1"), ("0.05", "1", "1", "10"), ("0.8", "3", "0.5", "7"), ("1", "1", "1", "1")):
         assert_matches_closed_form(*point, [1, 3, 7], 40, e_hat="0.7")
+
+
+#: alpha -> 0, subnormal alpha included: 1.66e-267 is the example hypothesis found (issue 31), where the
+#: root search on gamma had no sign change to find (pi - gamma ~ 6e-268, far below the spacing next to pi)
+SMALL_ALPHAS = [1.66e-267, 5e-324, 1e-300, 1e-30, 0.0]
+
+
+@pytest.mark.parametrize("alpha", SMALL_ALPHAS)
+def test_route_2_down_to_alpha_0_against_the_alpha_0_answer_and_the_closed_form(alpha):
+    wh, kh, w = 0.1, 1.0, 1.0  # k_h > omega_h: the integrator regime at alpha = 0, u = omega_h*e
+    ns = list(range(1, 102, 2))
+    q = quadrature.coefficients(alpha, wh, kh, ns, w, dps=40)
+    a, b = closed_form(alpha, wh, kh, ns, w, dps=40)
+    with mpmath.workdps(40):
+        n1 = mpmath.mpf(wh)
+        zero = [(0, n1 if k == 1 else 0) for k in ns]  # the alpha = 0 answer
+        to_route_1 = max(max(abs(x - c), abs(y - d)) for (x, y), c, d in zip(q, a, b)) / n1
+        to_alpha_0 = max(max(abs(x - c), abs(y - d)) for (x, y), (c, d) in zip(q, zero)) / n1
+    assert q.error_n1 <= 1e-40 and to_route_1 <= 1e-40, (q.error_n1, to_route_1)
+    # at omega = 1 the output departs from omega_h*e by at most omega_h*(2*sin(pi*alpha/2) + O(alpha**2)) on the
+    # integrator intervals and by O(alpha) on the gain intervals of length pi - gamma ~ pi*alpha*rho/(1 - rho),
+    # so every coefficient within 2*pi*alpha*omega_h (+ O(alpha**2)) of the alpha = 0 answer
+    assert to_alpha_0 <= 2 * mpmath.pi * alpha + 1e-40, to_alpha_0
+    if alpha == 0:
+        assert q == zero and q.all_resolved
+
+
+@pytest.mark.parametrize("alpha", [1.66e-267, 5e-324, 1e-30])
+def test_route_2_keeps_the_digits_of_pi_minus_gamma_as_alpha_goes_to_0(alpha):
+    # 400 digits resolve pi - gamma ~ 2*q/|c| (q = rho*sin(pi*alpha/2)) even for the smallest subnormal alpha
+    g = quadrature.switching_angle(alpha, 0.1, 1.0, 1.0, dps=400)
+    ref = switching_angle(alpha, 0.1, 1.0, 1.0, dps=400)
+    with mpmath.workdps(400):
+        delta, delta_ref = mpmath.pi - g, mpmath.pi - ref
+        assert delta_ref > 0 and abs(delta - delta_ref) <= mpmath.mpf(10) ** -399
+        assert abs(delta - delta_ref) <= mpmath.mpf(10) ** -70 * delta_ref  # 70 digits of it even at 5e-324
+    assert quadrature.switching_angle(alpha, 0.1, 1.0, 1.0, dps=40) == switching_angle(alpha, 0.1, 1.0, 1.0, dps=40)
 
 
 def zero_of_a3(digits: int) -> str:

@@ -68,6 +68,21 @@ def test_alpha_to_zero(alpha):
     assert regime(0.0, 2, 1, 10.0) == "gain"
 
 
+@pytest.mark.parametrize("dps", [15, 40])
+@pytest.mark.parametrize("alpha", [1.66e-267, 5e-324, 1e-300, 1e-30, 0.0])
+def test_root_finding_matches_the_closed_form_down_to_alpha_0(alpha, dps):
+    # subnormal alpha included: pi - gamma = 2*atan(q/|c|) <= 2*q/|c| with q = rho*sin(pi*alpha/2) and
+    # c = rho*cos(pi*alpha/2) - 1, far below pi's spacing at these digits
+    for wh, kh, w in ((0.1, 1.0, 1.0), (1.0, 2.0, 1e3)):
+        g = switching_angle(alpha, wh, kh, w, dps=dps)
+        r = switching_angle_by_root_finding(alpha, wh, kh, w, dps=dps)
+        with mpmath.workdps(dps + 20):
+            rho = mpmath.mpf(wh) / kh * mpmath.power(w, -mpmath.mpf(alpha))
+            bound = 2 * rho * mpmath.sin(mpmath.pi * alpha / 2) / (1 - rho * mpmath.cos(mpmath.pi * alpha / 2))
+            assert abs(g - r) <= mpmath.mpf(10) ** (1 - dps) * abs(r)
+            assert -mpmath.mpf(10) ** (1 - dps) <= mpmath.pi - g <= bound + mpmath.mpf(10) ** (1 - dps)
+
+
 def test_alpha_to_one():
     a = 1 - 1e-9
     assert switching_angle(a, 1, 1, 3.0) == pytest.approx(float(switching_angle(a, 1, 1, 3, dps=30)), rel=1e-15)

@@ -106,20 +106,30 @@ def switching_angle(alpha: Any, omega_h: Any, k_h: Any, omega: Any, dps: int = 3
     ``c*sin(gamma) + 2*rho*sin(phi)*sin(gamma/2)**2`` with ``c = rho*cos(phi) - 1`` (its slope at 0),
     which loses no digits at small gamma beyond those of ``c``. ``c >= 0`` is the gain regime (0),
     ``sin(phi) = 0`` with ``c < 0`` the integrator regime (pi). Otherwise the residual is negative
-    just above 0 and positive at pi: the left end of the bracket is divided by ``2, 4, 16, 256, ...``
-    until the residual is negative, the bracket is bisected geometrically to a factor 2, and
-    bracketed Newton steps finish. Computed at ``dps`` + 10 digits of the current inputs, so a caller
-    near the regime boundary passes a ``dps`` that covers the digits ``c`` loses there.
+    just above 0 and positive at pi, and its sign at ``pi/2`` says which half holds the root; the
+    search runs on the smaller of ``gamma`` and ``pi - gamma`` (the latter on the residual written in
+    ``pi - gamma``, exact at its end 0), so that ``pi - gamma`` keeps its digits as alpha goes to 0,
+    subnormal alpha included, where it falls far below the spacing of the numbers next to pi. The
+    bracket's moving end is divided by ``2, 4, 16, 256, ...`` from ``pi/2`` until the residual is
+    negative, the bracket is bisected geometrically to a factor 2, and bracketed Newton steps finish.
+    Computed at ``dps`` + 10 digits of the current inputs, so a caller near the regime boundary
+    passes a ``dps`` that covers the digits ``c`` loses there.
 
     Examples
     --------
     >>> import math
+    >>> import mpmath
     >>> from higsym.switching import switching_angle as closed_form
     >>> g = switching_angle(0.5, 1, 1, 2, dps=40)
     >>> bool(abs(g - closed_form(0.5, 1, 1, 2, dps=40)) < 1e-39)
     True
     >>> switching_angle("0.5", 1, 1, "0.4"), float(switching_angle(0, 1, 2, 1)) == math.pi  # gain, integrator
     (mpf('0.0'), True)
+    >>> g, ref = switching_angle(1e-300, 1, 2, 1, dps=320), closed_form(1e-300, 1, 2, 1, dps=320)
+    >>> with mpmath.workdps(320):   # pi - gamma = 2*atan(q/|c|) = pi*alpha here (rho = 1/2), all its digits
+    ...     delta = mpmath.pi - g
+    ...     bool(1e-301 < delta < 1e-299 and abs(delta - (mpmath.pi - ref)) < 1e-318 * delta)
+    True
     """
     dps = _params.check_integer("dps", dps, 1, _params.MAX_DPS)
     _params.check_model(alpha, omega_h, k_h)
@@ -133,33 +143,61 @@ def switching_angle(alpha: Any, omega_h: Any, k_h: Any, omega: Any, dps: int = 3
 
 
 def _root(rho, cphi, sphi, digits: int):
-    """``(gamma, regime)`` by the root search of :func:`switching_angle` at the working precision."""
+    """``(gamma, regime)`` by the root search of :func:`switching_angle` at the working precision.
+
+    The residual is ``f(g) = c*sin(g) + 2*q*sin(g/2)**2``; its root has ``tan(gamma/2) = -c/q``, so it
+    lies below ``pi/2`` where ``c + q = f(pi/2) > 0`` and above it otherwise. Above, the search runs on
+    ``delta = pi - gamma`` with ``h(d) = -f(pi - d) = -c*sin(d) - 2*q*cos(d/2)**2``: ``delta`` can be
+    far below the spacing of the numbers next to pi (``delta ~ 2*q/|c|``, ``q ~ pi*alpha/2*rho`` as
+    alpha goes to 0, subnormal alpha included), and there the sign of ``f`` at the number nearest pi
+    is that of pi's rounding, not of ``2*q``: a search on gamma itself has no sign change to find.
+    ``h`` is exact at ``d = 0`` (``-2*q < 0``), so the search on ``delta`` keeps its relative digits.
+    """
     c = rho * cphi - 1
     if c >= 0:
         return mpmath.mpf(0), "gain"
     if sphi == 0:
         return +mpmath.pi, "integrator"
     q = rho * sphi
+    half = mpmath.pi / 2
+    middle = c + q  # f(pi/2)
+    if middle == 0:
+        return half, "integrator-gain"
+    if middle > 0:  # gamma in (0, pi/2): f(g) < 0 just above 0, f(pi/2) > 0
 
-    def f(g):
-        return c * mpmath.sin(g) + 2 * q * mpmath.sin(g / 2) ** 2
+        def f(g):
+            return c * mpmath.sin(g) + 2 * q * mpmath.sin(g / 2) ** 2
 
-    def df(g):
-        return c * mpmath.cos(g) + q * mpmath.sin(g)
+        def df(g):
+            return c * mpmath.cos(g) + q * mpmath.sin(g)
 
-    hi, lo, k = +mpmath.pi, mpmath.pi / 2, 1
-    tiny = mpmath.mpf(2) ** (-4 * mpmath.mp.prec)
+        ratio = -c / q
+    else:  # delta = pi - gamma in (0, pi/2): h(d) < 0 just above 0, h(pi/2) = -(c + q) > 0
+
+        def f(d):
+            return -c * mpmath.sin(d) - 2 * q * mpmath.cos(d / 2) ** 2
+
+        def df(d):
+            return -c * mpmath.cos(d) + q * mpmath.sin(d)
+
+        ratio = q / -c
+    # the root x of the variable searched has tan(x/2) = ratio <= 1, so x >= pi*ratio/2 > ratio: the
+    # residual is negative at ratio*2**-prec, where the search down from pi/2 stops (the divisors grow
+    # as squares, so a step may pass far below the root: it stops there instead)
+    floor = ratio * mpmath.mpf(2) ** -mpmath.mp.prec
+    hi, lo, k = half, half / 2, 1
     while f(lo) >= 0:
-        hi, lo, k = lo, mpmath.ldexp(lo, -k), 2 * k
-        if lo < tiny:
+        if lo <= floor:
             raise ArithmeticError("no sign change found for the switching equation")
+        hi, lo, k = lo, max(mpmath.ldexp(lo, -k), floor), 2 * k
     while hi > 2 * lo:
         mid = mpmath.sqrt(lo * hi)
         if f(mid) < 0:
             lo = mid
         else:
             hi = mid
-    return _newton_bracketed(f, df, lo, hi, digits), "integrator-gain"
+    x = _newton_bracketed(f, df, lo, hi, digits)
+    return (x if middle > 0 else mpmath.pi - x), "integrator-gain"
 
 
 def steady_state_output(alpha: Any, omega_h: Any, k_h: Any, omega: Any, e_hat: Any = 1, dps: int = 30):
