@@ -26,13 +26,20 @@ if not os.environ.get("HIGSYM_TEST_CACHE_DIR"):
 os.environ["HIGSYM_CACHE_DIR"] = os.environ["HIGSYM_TEST_CACHE_DIR"]
 os.environ.pop("HIGSYM_NO_CACHE", None)
 
-# database=None: no .hypothesis folder in the working tree (tests write only into temporary folders);
-# "ci" replays the same examples every run (derandomize), "dev" draws new ones
-settings.register_profile("ci", max_examples=25, deadline=None, derandomize=True, database=None,
+# Hypothesis draws the same examples on every run, CI's or a user's (derandomize: the examples follow from each
+# test's name, so a user's pytest does not depend on the dice); database=None: no .hypothesis folder in the
+# working tree (tests write only into temporary folders). Drawing new examples is opt-in for developers:
+# HIGSYM_HYPOTHESIS=explore (or pytest's --hypothesis-profile=explore, which wins); docs/developing.md says how
+# a failure found that way becomes a fixed @example
+HYPOTHESIS_PROFILES = ("deterministic", "explore")
+settings.register_profile("deterministic", max_examples=25, deadline=None, derandomize=True, database=None,
                           suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("dev", max_examples=25, deadline=None, database=None,
-                          suppress_health_check=[HealthCheck.too_slow])
-settings.load_profile("ci" if os.environ.get("CI") else "dev")
+settings.register_profile("explore", max_examples=25, deadline=None, derandomize=False, database=None,
+                          print_blob=True, suppress_health_check=[HealthCheck.too_slow])
+_profile = os.environ.get("HIGSYM_HYPOTHESIS", "deterministic")
+if _profile not in HYPOTHESIS_PROFILES:
+    raise ValueError(f"HIGSYM_HYPOTHESIS must be one of {', '.join(HYPOTHESIS_PROFILES)}; got {_profile!r}")
+settings.load_profile(_profile)
 
 
 def pytest_addoption(parser):
