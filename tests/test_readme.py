@@ -6,16 +6,20 @@ A few commands are checked by a cheaper equivalent, each said where it is decide
 
 * ``python3 -m venv .venv``: this interpreter's environment is such a venv (made by .ci/run);
 * ``.venv/bin/pip install -e '.[extra]'``: the extra exists in pyproject.toml and every one of its
-  requirements (and the base dependencies) is installed in this environment;
+  requirements (and the base dependencies) is installed in this environment. The README's test
+  command installs ``.[test]``, which holds every extra a test needs (``reproduce`` among them): an
+  extra outside it (``docs``) that is not installed here skips its command with that reason;
 * ``.venv/bin/python -m pytest``: ``--collect-only`` from the clone's root (where the README runs it;
   the suite itself is what runs this test);
-* ``.venv/bin/sphinx-build ...``: .ci/run runs the same command (with ``-q``) and sphinx-build is
-  installed;
+* ``.venv/bin/sphinx-build ...``: sphinx-build is installed (else skipped, as its ``docs`` extra);
+  .ci/run runs the README's documentation line as written;
 * ``higsym emit`` (it rewrites the checked-in generated code): ``python derivations/generate.py
   --check`` (the README's equal), by its path from the temporary folder; it compares exactly what
   the write form would write;
 * ``higsym reproduce --out out``: run as written (into the temporary folder) under the ``slow``
-  marker, which CI runs; the default run has tests/test_reproduce.py's smaller reproduce. The
+  marker; the default run has tests/test_reproduce.py's smaller reproduce. .ci/run runs the README's
+  reproduce line itself, as written, in its own fresh venv and checks its output
+  (``HIGSYM_CI_RUNS_README_REPRODUCE`` set: skipped here with that reason). The
   ``emit``, ``errata`` and ``verify`` commands are ``slow`` too (``_is_slow``): their work is done
   in-process by default tests.
 """
@@ -68,20 +72,39 @@ def _installed(requirement: str) -> bool:
     return True
 
 
+def _closure(extras: list[str]) -> set[str]:
+    """The extras named and those they include (``higsym[loops]`` inside another extra)."""
+    project, seen, todo = _extras(), set(), list(extras)
+    while todo:
+        extra = todo.pop()
+        assert extra in project["optional-dependencies"], f"no extra {extra!r} in pyproject.toml"
+        if extra not in seen:
+            seen.add(extra)
+            for r in project["optional-dependencies"][extra]:
+                own = re.fullmatch(r"higsym\[([\w,]+)\]", r)
+                todo += own.group(1).split(",") if own else []
+    return seen
+
+
+#: the extra of the README's test command: every extra it includes must be installed wherever the tests run
+TEST_EXTRA = "test"
+
+
 def _check_install(extra_spec: str) -> None:
-    """``pip install -e '.[a,b]'``: the extras exist and their requirements are installed here."""
+    """``pip install -e '.[a,b]'``: the extras exist and their requirements are installed here (an extra
+    outside the test extra's that is not installed: skipped with that reason)."""
     project = _extras()
     match = re.fullmatch(r"\.(?:\[([\w,]+)\])?", extra_spec)
     assert match, f"install spec {extra_spec!r} is not '.' or '.[extra]'"
     missing = [r for r in project["dependencies"] if not _installed(r)]
-    extras = (match.group(1) or "").split(",") if match.group(1) else []
-    while extras:
-        extra = extras.pop()
-        assert extra in project["optional-dependencies"], f"no extra {extra!r} in pyproject.toml"
-        for r in project["optional-dependencies"][extra]:
-            own = re.fullmatch(r"higsym\[([\w,]+)\]", r)
-            extras += own.group(1).split(",") if own else []  # higsym[loops] inside another extra
-            missing += [] if own or _installed(r) else [r]
+    extras = _closure(match.group(1).split(",") if match.group(1) else [])
+    for extra in sorted(extras):
+        missing += [r for r in project["optional-dependencies"][extra]
+                    if not re.fullmatch(r"higsym\[([\w,]+)\]", r) and not _installed(r)]
+    outside = sorted(extras - _closure([TEST_EXTRA]))
+    if missing and outside:
+        pytest.skip(f"{extra_spec} needs {missing}, not installed here: the extras {outside} are not part of "
+                    f"'.[{TEST_EXTRA}]' (the README's test command); .ci/run runs this line as written")
     assert not missing, f"{extra_spec} needs {missing}, not installed in this environment"
 
 
@@ -104,9 +127,9 @@ def _plan(command: str) -> list[tuple[list[str], Path | None]]:
             runs.append(([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider",
                           *argv[3:]], ROOT))
         elif tool == "sphinx-build":
-            ci = (ROOT / ".ci" / "run").read_text()
-            expected = " ".join(["sphinx-build", *[a for a in argv[1:]]]).replace("--keep-going", "--keep-going -q")
-            assert expected in ci.replace(".venv/bin/", ""), f"CI does not run {part!r}"
+            # .ci/run runs the README's documentation line as written (read from README.md); here the
+            # tool is checked to be there (it comes with the docs extra, checked above)
+            assert "setup_line docs" in (ROOT / ".ci" / "run").read_text(), f"CI does not run {part!r}"
             runs.append(([argv[0], "--version"], None))
         elif tool == "higsym" and argv[1:2] == ["emit"] and "--check" not in argv:
             # the README's equal, python derivations/generate.py, from this folder by its path; --check
@@ -134,6 +157,8 @@ def test_every_shell_command_runs_as_written_from_a_temporary_folder(source, com
     before = set(os.listdir(ROOT))
     env = dict(os.environ, MPLBACKEND="Agg")
     for argv, cwd in _plan(command):
+        if argv[1:2] == ["reproduce"] and os.environ.get("HIGSYM_CI_RUNS_README_REPRODUCE"):
+            pytest.skip("higsym reproduce: run as written by .ci/run, in its own fresh venv, which checks its output")
         if (tuple(argv), cwd) in _RAN:
             continue  # the same command in README.md and docs/index.md: run once
         _RAN.add((tuple(argv), cwd))
