@@ -3,31 +3,65 @@
 An error (or an interrupt) while writing leaves no partial file behind (docs/conventions.md, "Numerics");
 a process killed outright can leave only a temporary file, named ``.<name>.higsym-tmp-<random>``
 (:data:`TEMP_MARK`), which ``higsym reproduce`` removes from its own folders on the next run.
+
+A written file has the mode a plain ``open(path, "w")`` would give it: ``0o666`` less the process's
+umask (``0o644`` under umask ``022``, ``0o600`` under ``077``), or the folder's default ACL. The
+temporary file is created with that mode by the kernel itself (``os.open`` with ``0o666``), so the
+umask is never read or changed (reading it with ``os.umask`` means setting it, a race with every
+other thread that creates a file).
 """
 
 from __future__ import annotations
 
 import errno
 import os
-import tempfile
+import secrets
 from pathlib import Path
 
 #: the part of every temporary file's name that marks it as higsym's
 TEMP_MARK = ".higsym-tmp-"
 
 
+#: the mode asked of the kernel for a new file; it applies the umask (or the folder's default ACL)
+_NEW_FILE_MODE = 0o666
+_ATTEMPTS = 100
+
+
 def _temporary_beside(path: Path) -> tuple[int, str]:
-    """A higsym-marked temporary file in ``path``'s folder, ``(fd, name)``; the folder's errors name ``path``."""
+    """A new higsym-marked temporary file in ``path``'s folder, ``(fd, name)``; the folder's errors name ``path``.
+
+    Created exclusively (``O_EXCL``: never an existing file or a planted link), like ``tempfile.mkstemp``,
+    but with the mode of an ordinary new file instead of ``mkstemp``'s fixed ``0o600``.
+    """
     if not path.parent.is_dir():
         raise _named(OSError(errno.ENOENT, f"folder {path.parent} does not exist"), path)
-    try:
-        return tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}{TEMP_MARK}")
-    except OSError as exc:
-        raise _named(exc, path) from None
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
+    for _ in range(_ATTEMPTS):
+        name = str(path.parent / f".{path.name}{TEMP_MARK}{secrets.token_hex(6)}")
+        try:
+            return os.open(name, flags, _NEW_FILE_MODE), name
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise _named(exc, path) from None
+    raise _named(OSError(errno.EEXIST, f"no free temporary name after {_ATTEMPTS} attempts"), path)
 
 
 def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
-    """Write ``data`` to ``path`` atomically; the parent folder must exist. Returns the path."""
+    """Write ``data`` to ``path`` atomically; the parent folder must exist. Returns the path.
+
+    The file gets the mode of an ordinary new file (``0o666`` less the umask, see the module docstring).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     p = atomic_write(os.path.join(tmp, "h.csv"), "n,a_n\\n")
+    ...     with open(os.path.join(tmp, "plain.txt"), "w"):   # an ordinary new file, for its mode
+    ...         pass
+    ...     p.stat().st_mode == os.stat(os.path.join(tmp, "plain.txt")).st_mode, sorted(os.listdir(tmp))
+    (True, ['h.csv', 'plain.txt'])
+    """
     path = Path(path)
     fd, tmp = _temporary_beside(path)
     try:
