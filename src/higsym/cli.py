@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from typing import Sequence
 
 from . import __version__
@@ -243,11 +245,48 @@ def _cmd_reproduce(ns) -> int:
                      force=ns.force, resume=ns.resume, cache=not ns.no_cache)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread while :func:`main` runs a command, as Ctrl-C raises KeyboardInterrupt.
+
+    So that ``kill``, a job scheduler's or an IDE's stop ends a command as Ctrl-C does: its clean-up runs
+    (no partial file; ``reproduce`` stops its workers and leaves a manifest that ``--resume`` finishes).
+
+    Examples
+    --------
+    >>> issubclass(Terminated, KeyboardInterrupt), Terminated.status
+    (True, 143)
+    """
+
+    status = 128 + 15  # the shell's status for a process ended by SIGTERM
+
+
+def _raise_terminated(signum, _frame):
+    raise Terminated()
+
+
+class _TermAsInterrupt:
+    """SIGTERM raises :class:`Terminated` in the block (main thread, where SIGTERM had its default action)."""
+
+    def __enter__(self):
+        self.old = None
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:  # an embedding program's own handler stays
+            self.old = signal.signal(signal.SIGTERM, _raise_terminated)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.old is not None:
+            signal.signal(signal.SIGTERM, self.old)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``higsym`` command with the arguments ``argv`` (default ``sys.argv[1:]``).
 
     Returns the exit status: 0, or 2 after one line on stderr for bad input or an OS error
-    (no traceback, nothing written); 130 after one line when interrupted (Ctrl-C).
+    (no traceback, nothing written); after one line, 130 when interrupted (Ctrl-C, SIGINT) and 143
+    when terminated (SIGTERM, see :class:`Terminated`). An interrupted ``reproduce`` has stopped its
+    worker processes and the kernels they started, and its ``manifest.json`` lets ``--resume``
+    finish the run.
 
     Examples
     --------
@@ -258,8 +297,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     2
     """
     try:
-        ns = build_parser().parse_args(argv)
-        return ns.func(ns)
+        with _TermAsInterrupt():
+            ns = build_parser().parse_args(argv)
+            return ns.func(ns)
     except OSError as exc:
         where, reason = exc.filename, exc.strerror or str(exc)
         print(f"higsym: error: cannot write {where}: {reason}" if where else f"higsym: error: {reason}",
@@ -268,12 +308,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (_UsageError, ValueError, TypeError) as exc:
         print(f"higsym: error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("higsym: terminated", file=sys.stderr)
+        return Terminated.status
     except KeyboardInterrupt:  # Ctrl-C: one line, the shell's status for SIGINT (reproduce: --resume finishes)
         print("higsym: interrupted", file=sys.stderr)
         return 130
 
 
-__all__ = ["ELEMENTS", "main", "build_parser"]
+__all__ = ["ELEMENTS", "Terminated", "main", "build_parser"]
 
 
 if __name__ == "__main__":  # pragma: no cover

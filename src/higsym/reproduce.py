@@ -43,6 +43,7 @@ import itertools
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -317,6 +318,25 @@ def _kept_kernel_manager():
     return km, True
 
 
+class _SignalsKept:
+    """SIGINT's and SIGTERM's handlers as they were before the block (main thread; elsewhere a no-op).
+
+    nbclient adds its own handlers to its event loop while a notebook runs and, on removing them,
+    leaves SIGINT at Python's default handler (raise KeyboardInterrupt), whatever it was before: a
+    worker's ``SIG_IGN`` (:func:`_worker_signals`) would be lost after its first notebook.
+    """
+
+    def __enter__(self):
+        main = threading.current_thread() is threading.main_thread()
+        self.old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)} if main else {}
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self.old.items():
+            if handler is not None:  # None: set outside Python, not restorable from here
+                signal.signal(sig, handler)
+
+
 def _execute_notebook(path: str, timeout: int = 600, keep_kernel: bool = False) -> str:
     """The notebook ``path`` (jupytext percent format) executed, as ``.ipynb`` text.
 
@@ -338,10 +358,18 @@ def _execute_notebook(path: str, timeout: int = 600, keep_kernel: bool = False) 
     resources = {"metadata": {"path": str(path.parent)}}
     # the kernel's own start-up chatter (ipykernel's transport warning) would break the progress lines;
     # a failing cell is still an error output in the notebook and an exception here
-    if not keep_kernel:
+    with _SignalsKept():
+        if keep_kernel:
+            return _execute_in_kept_kernel(nb, path, timeout, resources)
         NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources).execute(
             stderr=subprocess.DEVNULL)
-        return nbformat.writes(nb)
+    return nbformat.writes(nb)
+
+
+def _execute_in_kept_kernel(nb, path: Path, timeout: int, resources: dict) -> str:
+    import nbformat
+    from nbclient import NotebookClient
+
     km, new = _kept_kernel_manager()
     if not new:
         reset = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(_RESET_CELL + f"__import__('os').chdir("
@@ -501,10 +529,187 @@ BLAS_THREADS = 1
 
 def _one_blas_thread() -> None:
     """A worker's set-up (:data:`BLAS_THREADS`): this process's BLAS and, through the environment, that of the
-    kernels it starts for the notebooks."""
+    kernels it starts for the notebooks; and its signals (:func:`_worker_signals`)."""
     os.environ["OPENBLAS_NUM_THREADS"] = os.environ["OMP_NUM_THREADS"] = str(BLAS_THREADS)
     for setter in _blas_libraries():
         setter(BLAS_THREADS)
+    _worker_signals()
+
+
+def _worker_signals() -> None:
+    """A worker ignores SIGINT: the main process alone decides when the run stops (:func:`_stop_processes`).
+
+    Ctrl-C in a terminal reaches the whole process group; a worker that raised KeyboardInterrupt would print
+    a traceback of its own, and one interrupted between two tasks would die beside its kept kernel.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+#: seconds the kernels (and the processes below them) have after SIGTERM before SIGKILL: a kernel ends at once
+#: (SIGTERM's default action), only a process a notebook started with a handler of its own may take longer
+STOP_GRACE_S = 1.5
+
+
+def _process_stat(pid: int) -> tuple[int, str, int] | None:
+    """``(parent pid, state, start time)`` of ``pid`` from ``/proc/<pid>/stat``, or None when it is gone."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            text = fh.read().decode(errors="replace")
+    except OSError:
+        return None
+    fields = text[text.rindex(")") + 2:].split()  # after "pid (comm) ": comm may hold spaces and brackets
+    return int(fields[1]), fields[0], int(fields[19])
+
+
+def _descendants(root: int) -> dict[int, int]:
+    """Every living process below ``root`` (children, theirs, ...) as ``{pid: start time}``, read from /proc.
+
+    The notebooks' kernels are grandchildren of this process in sessions of their own (jupyter_client starts
+    them so), so neither ``pool._processes`` nor the process group finds them.
+    """
+    children: dict[int, list[int]] = {}
+    start: dict[int, int] = {}
+    for entry in os.scandir("/proc"):
+        if entry.name.isdigit():
+            stat = _process_stat(int(entry.name))
+            if stat is not None and stat[1] != "Z":
+                children.setdefault(stat[0], []).append(int(entry.name))
+                start[int(entry.name)] = stat[2]
+    found: dict[int, int] = {}
+    todo = [root]
+    while todo:
+        for pid in children.get(todo.pop(), []):
+            if pid not in found:
+                found[pid] = start[pid]
+                todo.append(pid)
+    return found
+
+
+def _connection_file(pid: int) -> Path | None:
+    """The connection file of the Jupyter kernel ``pid`` (``-f .../kernel-<id>.json`` on its command line), if any.
+
+    A kernel's manager removes it when it shuts the kernel down; a kernel stopped with its worker leaves it
+    (in Jupyter's runtime folder) unless the stopper removes it.
+    """
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            args = fh.read().decode(errors="replace").split("\0")
+    except OSError:
+        return None
+    for flag, value in zip(args, args[1:]):
+        name = Path(value).name
+        if flag == "-f" and name.startswith("kernel-") and name.endswith(".json"):
+            return Path(value)
+    return None
+
+
+def _alive(pid: int, started: int) -> bool:
+    """``pid`` is still the process that started at ``started`` and has not exited (a zombie has)."""
+    stat = _process_stat(pid)
+    return stat is not None and stat[2] == started and stat[1] != "Z"
+
+
+def _signal(pid: int, started: int, sig: int) -> None:
+    if _alive(pid, started):  # never a process that took a freed pid
+        try:
+            os.kill(pid, sig)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+def _wait_gone(processes: dict[int, int], timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and any(_alive(pid, t) for pid, t in processes.items()):
+        time.sleep(0.01)
+
+
+def _stop_processes(pool, grace: float = STOP_GRACE_S) -> None:
+    """Stop every process this one started: the pool's workers, the notebooks' kernels and what they started.
+
+    The tree is frozen first (SIGSTOP, read again until nothing new appears), so that no process starts
+    another meanwhile. The workers (this process's children) then get SIGKILL: they hold nothing to save
+    (every result goes to this process, which writes every file), and SIGTERM would not end one at once
+    (nbclient handles SIGTERM while a notebook runs; a Python handler runs only when the main thread
+    next runs Python, not inside a compiled loop). Every process below them gets SIGTERM, and SIGKILL if
+    still there after ``grace`` seconds; the connection files of the kernels are removed. The exited
+    workers are reaped by the pool's own thread (or at this process's exit). Without /proc (not Linux)
+    the pool's workers are killed, which a kernel notices within a few seconds (ipykernel watches its
+    parent).
+    """
+    if not os.path.isdir("/proc/self"):
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            proc.kill()
+        return
+    me = os.getpid()
+    frozen: dict[int, int] = {}
+    while True:
+        new = {pid: t for pid, t in _descendants(me).items() if pid not in frozen}
+        if not new:
+            break
+        for pid, t in new.items():
+            _signal(pid, t, signal.SIGSTOP)
+        frozen.update(new)
+    connection_files = [f for f in map(_connection_file, frozen) if f is not None]
+    for pid, t in frozen.items():
+        stat = _process_stat(pid)
+        _signal(pid, t, signal.SIGKILL if stat is not None and stat[0] == me else signal.SIGTERM)
+        _signal(pid, t, signal.SIGCONT)
+    _wait_gone(frozen, grace)
+    for pid, t in frozen.items():  # a process with a SIGTERM handler of its own that did not end in time
+        _signal(pid, t, signal.SIGKILL)
+    _wait_gone(frozen, grace)
+    for path in connection_files:
+        try:
+            path.unlink()
+        except OSError:  # removed by its kernel's manager, or never written
+            pass
+
+
+class _SignalsDeferred:
+    """SIGINT and SIGTERM noted, not raised, in the main thread while the run shuts down (a second Ctrl-C then
+    would interrupt the shutdown itself and leave the workers running); a no-op in any other thread.
+
+    On leaving without an exception, the first signal noted is raised again under the handler it had, so
+    that an interrupt during a normal shutdown still ends the run as an interrupt.
+    """
+
+    def __enter__(self):
+        self.old, self.noted = {}, []
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.old[sig] = signal.signal(sig, lambda signum, _frame: self.noted.append(signum))
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        for sig, handler in self.old.items():
+            signal.signal(sig, handler)
+        if self.noted and kind is None:
+            signal.raise_signal(self.noted[0])
+
+
+def _shut_down(sched: "_Scheduler", pool, blas, stop: bool) -> None:
+    """The end of :func:`main`: the scheduler closed and, with ``stop`` (an interrupt or an error), every
+    process it started stopped (:func:`_stop_processes`), with further signals deferred meanwhile.
+
+    A signal that lands before the deferral is in place interrupts this once: it starts again with ``stop``
+    (each part may run twice), so that no worker outlives the run however many signals arrive; that
+    interrupt is raised when the processes are gone.
+    """
+    interrupt = None
+    while True:
+        try:
+            with _SignalsDeferred():
+                blas.__exit__(None, None, None)
+                sched.close()
+                if stop:
+                    _stop_processes(pool)
+                if pool is not None:
+                    pool.shutdown(wait=False, cancel_futures=True)
+            break
+        except KeyboardInterrupt as exc:
+            stop, interrupt = True, exc
+    if interrupt is not None:
+        raise interrupt
 
 
 def _text_hash(path: Path) -> str:
@@ -876,11 +1081,12 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
         run(pid_title, pid_table, " (in the workers from the start)")
         run(cl_title, closed_loop, " (in the workers from the start)")
         run(reset_title, reset_control, " (in the workers)")
+    except BaseException:  # an interrupt (Ctrl-C, SIGTERM through the CLI) or an error: no worker outlives it
+        _shut_down(sched, pool, blas, stop=True)
+        raise
+    else:
+        _shut_down(sched, pool, blas, stop=False)
     finally:
-        blas.__exit__(None, None, None)
-        sched.close()
-        if pool is not None:
-            pool.shutdown(wait=False, cancel_futures=True)
         if not cache:
             if no_cache_env is None:
                 os.environ.pop("HIGSYM_NO_CACHE", None)
