@@ -2,6 +2,7 @@
 
 import csv
 import json
+import os
 
 import numpy as np
 import pytest
@@ -250,3 +251,131 @@ def test_the_disk_cache_is_keyed_by_the_source_and_can_be_turned_off(tmp_path, m
     off = _cache.DiskCache("t", folder=tmp_path)
     assert off.get(("k",)) is None and off.compute(("k",), compute) == {"value": 2}  # computed, not read
     assert _cache.source_stamp("symbolic") != _cache.source_stamp()
+
+
+# --- interrupts: SIGINT or SIGTERM to the main process only (timeout -s INT, a job scheduler, an IDE's stop) ---
+
+_LIGHT_FIGURES = '''
+import sys
+
+import matplotlib.pyplot as plt
+
+from higsym import reproduce
+from higsym._io import atomic_write
+
+
+def light(fig, folder, step, stem):  # each figure's files through the folder, without rendering PNG and PDF
+    plt.close(fig)
+    for ext in ("png", "pdf"):
+        atomic_write(folder.path(step, f"{stem}.{ext}"), ext.encode())
+    return [f"{stem}.png", f"{stem}.pdf"]
+
+
+reproduce._save_figure = light
+from higsym.cli import main  # noqa: E402
+
+sys.argv[0] = "higsym"
+sys.exit(main())
+'''
+
+
+def _processes() -> dict:
+    """``{pid: (parent pid, start time)}`` of every living process, read from /proc (the test's own reading)."""
+    table = {}
+    for name in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{name}/stat") as fh:
+                text = fh.read()
+        except (OSError, ValueError):
+            continue
+        rest = text[text.rindex(")") + 2:].split()
+        if rest[0] != "Z":
+            table[int(name)] = (int(rest[1]), int(rest[19]))
+    return table
+
+
+def _below(root: int) -> set:
+    """``(pid, start time)`` of every living process below ``root``."""
+    table, found, todo = _processes(), set(), [root]
+    while todo:
+        parent = todo.pop()
+        for pid, (ppid, start) in table.items():
+            if ppid == parent and (pid, start) not in found:
+                found.add((pid, start))
+                todo.append(pid)
+    return found
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads the process tree from /proc (Linux)")
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_to_the_main_process_stops_every_worker_in_5_s_and_resume_finishes(out, tmp_path, sig):
+    """The signal to the main process alone, twice (the second during the shutdown), while the workers run their
+    first tasks (the errata's SymPy search, the PID rows with numba compiling, the reset-control comparison):
+    the exit within 5 s with the CLI's status and line, no process of the run left, a manifest listing every
+    file there, and --resume completing the run. The first run has a cache of its own (so that the workers
+    have work to do), the resume the session's, which the module's run filled (figures as placeholders: the
+    test is about the processes and the folder). Modes: the first run under umask 077, the resume under 022."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    signum, status, line = {"SIGINT": (signal.SIGINT, 130, "higsym: interrupted"),
+                            "SIGTERM": (signal.SIGTERM, 143, "higsym: terminated")}[sig]
+    driver = tmp_path / "driver.py"
+    driver.write_text(_LIGHT_FIGURES)
+    target = tmp_path / "run"
+    argv = [sys.executable, str(driver), "reproduce", "--out", str(target), "--skip-notebooks", "--skip-verification",
+            "--pd-poles", "ideal", "--closed-loop-frequencies", "3"]
+    env = {**os.environ, "HIGSYM_CACHE_DIR": str(tmp_path / "cache")}
+    errors = open(tmp_path / "stderr.txt", "w+")  # a file: the progress bars must not fill a pipe no one reads
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=errors, text=True, env=env, umask=0o077,
+                            start_new_session=True)
+    try:
+        seen: set = set()
+        for text in proc.stdout:  # the first step is done when the workers have their first tasks
+            if text.startswith("[1]"):
+                break
+        deadline = time.monotonic() + 60
+        while len(seen) < 2 and time.monotonic() < deadline:  # both workers forked and busy
+            seen |= _below(proc.pid)
+            time.sleep(0.05)
+        assert len(seen) >= 2, "the workers did not start"
+        os.kill(proc.pid, signum)  # the main process only, not its group
+        t0 = time.monotonic()
+        time.sleep(0.05)
+        os.kill(proc.pid, signum)  # again, during the shutdown
+        proc.wait(timeout=5)
+        elapsed = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        proc.stdout.close()
+        errors.seek(0)
+        err = errors.read()
+        errors.close()
+    assert proc.returncode == status and err.strip().splitlines()[-1] == line and "Traceback" not in err, err
+    assert elapsed < 5
+    left = {p for p in seen if p[0] in _processes() and _processes()[p[0]][1] == p[1]}
+    assert not left, left  # no worker (nor anything they started) outlived the run
+    with pytest.raises(ProcessLookupError):
+        os.killpg(proc.pid, 0)  # nothing left in the run's session either
+    manifest = json.loads((target / "manifest.json").read_text())
+    listed = {n for e in manifest["steps"].values() for n in e["files"]}
+    present = {p.name for p in target.iterdir()} - {"manifest.json"}
+    assert manifest["complete"] is False and present and present <= listed
+    assert not [n for n in present if n.startswith(".")]  # no temporary file left
+    assert {oct(p.stat().st_mode & 0o777) for p in target.iterdir()} == {"0o600"}  # umask 077
+    kept = {n for e in manifest["steps"].values() if e["done"] for n in e["files"]}
+
+    done = subprocess.run([*argv, "--resume"], capture_output=True, text=True, umask=0o022, timeout=600)
+    assert done.returncode == 0, done.stderr
+    manifest = json.loads((target / "manifest.json").read_text())
+    assert manifest["complete"] is True and all(e["done"] for e in manifest["steps"].values())
+    assert {p.name for p in target.iterdir()} == {n for e in manifest["steps"].values() for n in e["files"]} | {
+        "manifest.json"}
+    assert {p.name for p in out.iterdir()} - {"verification.md", "verification.json"} == \
+        {p.name for p in target.iterdir()}  # what the module's uninterrupted run wrote
+    for p in target.iterdir():  # each file has the mode of the umask it was written under
+        assert p.stat().st_mode & 0o777 == (0o600 if p.name in kept else 0o644), p.name

@@ -308,12 +308,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (_UsageError, ValueError, TypeError) as exc:
         print(f"higsym: error: {exc}", file=sys.stderr)
         return 2
-    except Terminated:
-        print("higsym: terminated", file=sys.stderr)
-        return Terminated.status
-    except KeyboardInterrupt:  # Ctrl-C: one line, the shell's status for SIGINT (reproduce: --resume finishes)
-        print("higsym: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: one line, the shell's status (reproduce: --resume finishes)
+        if argv is None:
+            _ending()
+        terminated = isinstance(exc, Terminated)
+        print("higsym: terminated" if terminated else "higsym: interrupted", file=sys.stderr)
+        return Terminated.status if terminated else 130
+
+
+def _ending() -> None:
+    """The ``higsym`` program, interrupted, ignores SIGINT and SIGTERM for the moments left before it exits.
+
+    Its clean-up is done (``reproduce`` has stopped its workers); Python's finalization puts the handlers it
+    installed back to the default action, under which another Ctrl-C would end the process by the signal
+    itself instead of with the status and the line above.
+    """
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
 
 
 __all__ = ["ELEMENTS", "Terminated", "main", "build_parser"]
