@@ -176,9 +176,9 @@ def test_an_interrupted_run_is_recognised_finished_with_resume_and_user_files_ar
 def test_reproduce_refuses_before_any_work(tmp_path):
     from higsym import reproduce
 
-    with pytest.raises(ValueError, match="--closed-loop-frequencies .* --force"):
+    with pytest.raises(ValueError, match="closed_loop_frequencies 100000000 .* budget of 200 .* force=True"):
         reproduce.main(tmp_path / "x", closed_loop_frequencies=10**8)
-    with pytest.raises(ValueError, match="floor"):
+    with pytest.raises(ValueError, match="pd_poles 1e.300 .* floor 1e-07 s.* force=True"):
         reproduce.main(tmp_path / "x", pd_poles=(1e300,))
     assert not (tmp_path / "x").exists()
 

@@ -137,3 +137,54 @@ def test_empty_frequency_lists_are_refused_by_name():
         sweep(alpha=[0.5], omega=[], executor="serial")
     with pytest.raises(ValueError, match="n must hold at least one"):
         sweep(alpha=[0.5], n=[], omega=[1.0], executor="serial")
+
+
+# --- the work budget: harmonic_table has the command line's, force=True lifts it -----------------------------
+
+class _Recording:
+    """An element that records each ``hosidf_grid`` call and answers zeros: the work itself is not the point."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def hosidf_grid(self, ns, omegas, dps):
+        self.calls += 1
+        return np.zeros((len(ns), len(omegas)), dtype=complex)
+
+
+@pytest.mark.parametrize("omega, n_max, dps, words", [
+    ([10.0], 10001, 10000, ("n_max = 10001", "1 frequency", "dps = 10000")),   # the issue's request: hours
+    (list(range(1, 401)), 10001, None, ("n_max = 10001", "400 frequencies", "float64")),
+])
+def test_harmonic_table_refuses_the_cli_budget_before_any_work_and_force_lifts_it(omega, n_max, dps, words, capsys):
+    from higsym._params import WORK_BUDGET_S
+    from higsym.tables import check_table_work, estimated_seconds
+
+    element = _Recording()
+    seconds = estimated_seconds((n_max + 1) // 2, len(omega), dps)
+    assert seconds > WORK_BUDGET_S
+    with pytest.raises(ValueError) as info:
+        harmonic_table(element, omega, n_max, dps)
+    message = str(info.value)
+    assert all(w in message for w in words) and f"budget {WORK_BUDGET_S:g} s" in message and "force=True" in message
+    assert f"about {seconds:.3g} s" in message
+    assert element.calls == 0  # refused before any harmonic was computed
+    # the command line's twin refuses the same request with the same estimate, in its options' words
+    argv = ["table", "--alpha", "0.68", "--omega-h", "1", "--k-h", "1", "--omega", *map(str, omega),
+            "--n-max", str(n_max)] + ([] if dps is None else ["--dps", str(dps)])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"about {seconds:.3g} s" in err and "--force" in err and f"--n-max {n_max}" in err
+    with pytest.raises(ValueError, match="force=True"):
+        check_table_work(n_max, len(omega), dps)  # the one definition both use
+    if dps is None or dps <= 50:  # rows of zeros, cheap: the guard is lifted, the table built
+        t = harmonic_table(element, omega, n_max, dps, force=True)
+        assert element.calls == 1 and len(t.rows) == len(omega) * ((n_max + 1) // 2)
+
+
+def test_a_table_under_the_budget_needs_no_force():
+    from higsym.tables import check_table_work
+
+    element = _Recording()
+    assert check_table_work(11, 1, 3000) < 120
+    assert len(harmonic_table(element, 100.0, 11, 3000).rows) == 6 and element.calls == 1

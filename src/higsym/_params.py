@@ -284,10 +284,57 @@ def finite_output(element: Any, w: float, t: float, v: float) -> float:
     return w
 
 
+# --- work budgets: what an entry point starts without ``force=True`` (the command line's ``--force``) -------
+
+#: the work, in estimated seconds, that an entry point with a command-line twin starts without ``force=True``
+#: (``--force``): the same budget for both, so that a request the command refuses is refused from Python too
+WORK_BUDGET_S = 120.0
+
+
+def refuse_work(request: str, reason: str, advice: str, flags: bool = False) -> None:
+    """Raise the ``ValueError`` of a request beyond a work budget: what was asked, why it is too much, and how on.
+
+    ``request`` names the parameters and their values, ``reason`` the limit, ``advice`` what to ask for
+    instead; the message ends with ``pass force=True to lift the budget`` (``flags``: ``add --force``, the
+    command line's spelling).
+
+    Examples
+    --------
+    >>> refuse_work("n_max = 10001", "about 3e+04 s of work (budget 120 s)", "ask for fewer harmonics")
+    Traceback (most recent call last):
+    ...
+    ValueError: n_max = 10001 is about 3e+04 s of work (budget 120 s); ask for fewer harmonics, or pass force=True ...
+    """
+    lift = "add --force" if flags else "pass force=True to lift the budget"
+    raise ValueError(f"{request} is {reason}; {advice}, or {lift}")
+
+
+def check_work(seconds: float, request: str, advice: str, force: bool = False, flags: bool = False,
+               budget: float = WORK_BUDGET_S) -> float:
+    """``seconds``, an estimate of a request's work, unless it exceeds ``budget`` without ``force``
+    (then :func:`refuse_work`, before any of the work is done).
+
+    Examples
+    --------
+    >>> check_work(3.0, "n_max = 11", "ask for fewer harmonics")
+    3.0
+    >>> check_work(500.0, "n_max = 10001", "ask for fewer harmonics", force=True)
+    500.0
+    >>> check_work(500.0, "n_max = 10001", "ask for fewer harmonics", flags=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_max = 10001 is about 500 s of work (budget 120 s); ask for fewer harmonics, or add --force
+    """
+    if seconds > budget and not force:
+        refuse_work(request, f"about {seconds:.3g} s of work (budget {budget:g} s)", advice, flags)
+    return seconds
+
+
 __all__ = [
     "finite_output",
     "as_float_array", "check_positive", "check_alpha", "check_fraction", "check_positive_scalar",
     "check_harmonic", "check_dps", "check_model", "model_to_mpf", "to_mpf", "to_mpf_array", "guard_positive_mp",
     "finite_or_raise", "check_integer", "check_choice", "VARIANTS", "check_variant", "check_finite_scalar",
     "check_step", "check_causal", "check_samples", "check_fractional_higs",
+    "WORK_BUDGET_S", "refuse_work", "check_work",
 ]

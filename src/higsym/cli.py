@@ -111,7 +111,7 @@ def _element(ns: argparse.Namespace):
 
 def _table(ns: argparse.Namespace):
     from ._params import check_dps, check_integer, check_positive
-    from .tables import MAX_N, WORK_BUDGET_S, estimated_seconds, harmonic_table
+    from .tables import MAX_N, check_table_work, harmonic_table
 
     model = _element(ns)  # every parameter checked before the estimate
     check_positive("omega", _omegas(ns))
@@ -119,15 +119,9 @@ def _table(ns: argparse.Namespace):
     dps = check_dps(ns.dps)
     if dps is not None and getattr(ns, "element", "higs") in ("reset-cglp", "higs-cglp"):
         raise ValueError(f"--dps is not available for --element {ns.element} (a CgLp evaluates in float64)")
-    omegas = _omegas(ns)
-    rows = n_max if ns.even else (n_max + 1) // 2
-    seconds = estimated_seconds(rows, len(omegas), dps)
-    if seconds > WORK_BUDGET_S and not ns.force:
-        digits = "float64" if dps is None else f"--dps {dps}"
-        raise ValueError(f"--n-max {n_max} at {len(omegas)} frequenc{'y' if len(omegas) == 1 else 'ies'} and {digits} "
-                         f"is about {seconds:.3g} s of work (budget {WORK_BUDGET_S:g} s); ask for fewer harmonics, "
-                         "digits or frequencies, or add --force")
-    return harmonic_table(model, ns.omega, n_max, dps, ns.even)
+    # the budget of harmonic_table, checked here first for the message in the options' spelling
+    check_table_work(n_max, len(_omegas(ns)), dps, ns.even, ns.force, flags=True)
+    return harmonic_table(model, ns.omega, n_max, dps, ns.even, force=True)
 
 
 def _cmd_harmonics(ns: argparse.Namespace) -> int:
@@ -237,11 +231,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_reproduce(ns) -> int:
+    from .reproduce import check_request, parse_pd_poles
     from .reproduce import main as reproduce
-    from .reproduce import parse_pd_poles
 
+    pd_poles = parse_pd_poles(ns.pd_poles)
+    check_request(pd_poles, ns.closed_loop_frequencies, ns.force, flags=True)  # reproduce's own, in the options' words
     return reproduce(ns.out, notebooks=not ns.skip_notebooks, verification=not ns.skip_verification,
-                     pd_poles=parse_pd_poles(ns.pd_poles), closed_loop_frequencies=ns.closed_loop_frequencies,
+                     pd_poles=pd_poles, closed_loop_frequencies=ns.closed_loop_frequencies,
                      force=ns.force, resume=ns.resume, cache=not ns.no_cache)
 
 

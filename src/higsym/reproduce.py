@@ -58,7 +58,7 @@ from . import cglp, closedloop, plots
 from . import verification as gate
 from ._cache import DiskCache
 from ._io import TEMP_MARK, atomic_write
-from ._params import check_integer
+from ._params import check_integer, refuse_work
 from ._version import __version__
 from .closedloop import PIDParameters, proper_pd_step
 from .model import ALPHAS, FractionalHIGS
@@ -102,12 +102,14 @@ def parse_pd_poles(text: str) -> tuple:
     return tuple(poles)
 
 
-def check_request(pd_poles: tuple, closed_loop_frequencies: int, force: bool = False) -> None:
+def check_request(pd_poles: tuple, closed_loop_frequencies: int, force: bool = False, flags: bool = False) -> None:
     """Refuse, before any work, a request that cannot finish in reasonable time (unless ``force``).
 
     A PD pole whose step (:func:`higsym.closedloop.proper_pd_step`) is below :data:`STEP_FLOOR`,
     or more than :data:`MAX_CLOSED_LOOP_FREQUENCIES` closed-loop frequencies: a ``ValueError``
-    that names the option and says how to proceed.
+    (:func:`higsym._params.refuse_work`) that names the parameter, its value and the limit, and says
+    that ``force=True`` lifts it (``flags``: the options' spelling, ``--force``, as ``higsym
+    reproduce`` reports it).
 
     Examples
     --------
@@ -115,25 +117,26 @@ def check_request(pd_poles: tuple, closed_loop_frequencies: int, force: bool = F
     >>> check_request((1e300,), 40)
     Traceback (most recent call last):
     ...
-    ValueError: --pd-poles 1e+300: the PD pole needs a step of ... s, below the floor 1e-07 s; ...
+    ValueError: pd_poles 1e+300 is a PD pole that needs a step of ... s, below the floor 1e-07 s; ask for poles ...
+    >>> check_request((1e300,), 40, force=True)
     """
-    check_integer("--closed-loop-frequencies", closed_loop_frequencies, 2)
+    name = {True: ("--pd-poles", "--closed-loop-frequencies"), False: ("pd_poles", "closed_loop_frequencies")}[flags]
+    check_integer(name[1], closed_loop_frequencies, 2)
     if not pd_poles:
-        raise ValueError("--pd-poles must list at least one PD ('ideal' or a factor of omega_t)")
+        raise ValueError(f"{name[0]} must list at least one PD ('ideal' or a factor of omega_t)")
     if force:
         return
     omega_t = PIDParameters().omega_t
     largest = 0.25 / (STEP_FLOOR * omega_t)
     for f in pd_poles:
         if f is not None and proper_pd_step(f * omega_t) < STEP_FLOOR:
-            raise ValueError(f"--pd-poles {f:g}: the PD pole needs a step of {proper_pd_step(f * omega_t):.3g} s, "
-                             f"below the floor {STEP_FLOOR:g} s; ask for poles up to {largest:.0f} omega_t, "
-                             "or add --force")
+            refuse_work(f"{name[0]} {f:g}", f"a PD pole that needs a step of {proper_pd_step(f * omega_t):.3g} s, "
+                        f"below the floor {STEP_FLOOR:g} s", f"ask for poles up to {largest:.0f} omega_t", flags)
     if closed_loop_frequencies > MAX_CLOSED_LOOP_FREQUENCIES:
-        raise ValueError(f"--closed-loop-frequencies {closed_loop_frequencies}: {closed_loop_frequencies} orbits "
-                         f"with {CLOSED_LOOP_HARMONICS} harmonics for each of {len(plots.CLOSED_LOOP_ALPHAS)} alphas "
-                         f"is beyond the budget of {MAX_CLOSED_LOOP_FREQUENCIES} frequencies; ask for at most "
-                         f"{MAX_CLOSED_LOOP_FREQUENCIES}, or add --force")
+        refuse_work(f"{name[1]} {closed_loop_frequencies}",
+                    f"{closed_loop_frequencies} orbits with {CLOSED_LOOP_HARMONICS} harmonics for each of "
+                    f"{len(plots.CLOSED_LOOP_ALPHAS)} alphas, beyond the budget of {MAX_CLOSED_LOOP_FREQUENCIES} "
+                    "frequencies", f"ask for at most {MAX_CLOSED_LOOP_FREQUENCIES}", flags)
 
 
 MANIFEST = "manifest.json"

@@ -178,8 +178,9 @@ def simple_table(columns: tuple[str, ...], rows: list, fmt: str, caption: str | 
     raise ValueError(f"format must be csv or latex; got {fmt!r}")
 
 
-#: the work, in estimated seconds, that ``higsym harmonics`` and ``higsym table`` start without ``--force``
-WORK_BUDGET_S = 120.0
+#: the work, in estimated seconds, that :func:`harmonic_table` (``higsym harmonics``, ``higsym table``) starts
+#: without ``force=True`` (``--force``): :data:`higsym._params.WORK_BUDGET_S`, one budget for every entry point
+WORK_BUDGET_S = _params.WORK_BUDGET_S
 
 
 def estimated_seconds(rows: int, frequencies: int, dps: int | None = None) -> float:
@@ -188,8 +189,9 @@ def estimated_seconds(rows: int, frequencies: int, dps: int | None = None) -> fl
     Measured on a 2-core machine (``mpmath``'s Python backend), good to a factor of about 3: in
     float64 about 1.2e-4 s per row (the table's text included); with mpmath about
     ``2e-4*max(1, dps/300)**2.2`` s per coefficient, plus the switching angle once per frequency
-    (``2e-2*(dps/1000)**1.8`` s: 17 ms at 1000 digits, about 1 s at 10000). The command line
-    refuses a table estimated above :data:`WORK_BUDGET_S` unless given ``--force``.
+    (``2e-2*(dps/1000)**1.8`` s: 17 ms at 1000 digits, about 1 s at 10000). :func:`harmonic_table`
+    (and the command line) refuses a table estimated above :data:`WORK_BUDGET_S` unless given
+    ``force=True`` (``--force``): :func:`check_table_work`.
 
     Examples
     --------
@@ -207,7 +209,35 @@ def estimated_seconds(rows: int, frequencies: int, dps: int | None = None) -> fl
     return frequencies * (rows * per_row + 2e-2 * (dps / 1000) ** 1.8)
 
 
-def harmonic_table(element, omega: Any, n_max: int, dps: int | None = None, even: bool = False) -> HarmonicTable:
+def check_table_work(n_max: int, frequencies: int, dps: int | None = None, even: bool = False, force: bool = False,
+                     flags: bool = False) -> float:
+    """The estimated seconds of a harmonic table (:func:`estimated_seconds`), refused above the budget.
+
+    The one check of :func:`harmonic_table` and of ``higsym harmonics`` / ``higsym table``
+    (``flags``: the message spells the options as the command line does): a ``ValueError`` naming
+    ``n_max``, the number of frequencies, ``dps`` and the budget :data:`WORK_BUDGET_S`, unless ``force``.
+
+    Examples
+    --------
+    >>> check_table_work(21, 1, 3000) < WORK_BUDGET_S
+    True
+    >>> check_table_work(10001, 1, 10000)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_max = 10001 at 1 frequency and dps = 10000 is about ... s of work (budget 120 s); ... force=True ...
+    """
+    rows = n_max if even else (n_max + 1) // 2
+    seconds = estimated_seconds(rows, frequencies, dps)
+    many = f"{frequencies} frequenc{'y' if frequencies == 1 else 'ies'}"
+    if flags:
+        request = f"--n-max {n_max} at {many} and {'float64' if dps is None else f'--dps {dps}'}"
+    else:
+        request = f"n_max = {n_max} at {many} and {'float64' if dps is None else f'dps = {dps}'}"
+    return _params.check_work(seconds, request, "ask for fewer harmonics, digits or frequencies", force, flags)
+
+
+def harmonic_table(element, omega: Any, n_max: int, dps: int | None = None, even: bool = False,
+                   force: bool = False) -> HarmonicTable:
     """The harmonic table of ``element`` at the frequency or frequencies ``omega`` (rad/s).
 
     Parameters
@@ -216,6 +246,9 @@ def harmonic_table(element, omega: Any, n_max: int, dps: int | None = None, even
     omega : real or sequence of reals, ``> 0``
     n_max : int, ``1 <= n_max <= 10001``; rows for odd ``n <= n_max`` (all ``n`` with ``even``)
     dps : int, optional; mpmath digits (default float64)
+    even : bool; the (zero) even rows too
+    force : bool; start even a table estimated above :data:`WORK_BUDGET_S` seconds
+        (:func:`check_table_work`, the budget of ``higsym table`` and its ``--force``)
 
     Examples
     --------
@@ -223,6 +256,10 @@ def harmonic_table(element, omega: Any, n_max: int, dps: int | None = None, even
     >>> t = harmonic_table(FractionalHIGS(0.68, 1, 1), 100.0, 5)
     >>> [r[1] for r in t.rows]
     [1, 3, 5]
+    >>> harmonic_table(FractionalHIGS(0.68, 1, 1), [10.0], n_max=10001, dps=10000)  # refused before any work
+    Traceback (most recent call last):
+    ...
+    ValueError: n_max = 10001 at 1 frequency and dps = 10000 is about ... s of work (budget 120 s); ...
     """
     n_max = _params.check_integer("n_max", n_max, 1, MAX_N)
     dps = _params.check_dps(dps)
@@ -232,6 +269,7 @@ def harmonic_table(element, omega: Any, n_max: int, dps: int | None = None, even
     ns = np.arange(1, n_max + 1, 1 if even else 2)
     if not callable(getattr(element, "hosidf_grid", None)):
         raise TypeError(f"element must satisfy higsym.Element (a hosidf_grid method); got {type(element).__name__}")
+    check_table_work(n_max, len(omegas), dps, even, force)
     N = element.hosidf_grid(ns, omegas, dps)
     return table_from_hosidf(element, omegas, ns, [N[:, j] for j in range(len(omegas))], dps, even)
 
@@ -270,4 +308,4 @@ def table_from_hosidf(element, omegas: list, ns, N_per_omega: list, dps: int | N
 
 
 __all__ = ["MAX_N", "FORMATS", "COLUMNS", "WORK_BUDGET_S", "HarmonicTable", "harmonic_table", "simple_table",
-           "format_from_suffix", "table_from_hosidf", "estimated_seconds"]
+           "format_from_suffix", "table_from_hosidf", "estimated_seconds", "check_table_work"]
