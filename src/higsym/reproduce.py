@@ -31,7 +31,16 @@ data, the errata, each grid point of the gate, each executed notebook, keyed by 
 cached on disk by the source of the installed package and their arguments (:mod:`higsym._cache`:
 ``$HIGSYM_CACHE_DIR``, default ``~/.cache/higsym``), so a re-run recomputes only what changed;
 ``cache=False`` (``--no-cache``) neither reads nor writes it, in the workers and the notebooks'
-kernels too.
+kernels too. Every file gets the mode of an ordinary new file under the umask (:mod:`higsym._io`).
+
+An interrupt (Ctrl-C, or SIGINT or SIGTERM to this process alone, as ``timeout``, a job scheduler
+or an IDE's stop button send them; SIGTERM through the command line, :class:`higsym.cli.Terminated`)
+or an error stops every process the run started, whatever it is doing (a notebook's kernel, numba
+compiling, a long task): the workers and the kernels they started, found through ``/proc`` (the
+kernels run in sessions of their own), are stopped within a second or two, further signals are held
+back until that is done, and the interrupt is raised; ``manifest.json`` then lists every file there,
+and ``resume`` finishes the run. The workers ignore SIGINT, so that a terminal's Ctrl-C, which
+reaches the whole process group, is handled here alone.
 """
 
 from __future__ import annotations
@@ -749,7 +758,9 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
     Returns
     -------
     int
-        0; bad input raises ``ValueError`` before anything is written.
+        0; bad input raises ``ValueError`` before anything is written (a request beyond the budgets
+        of :func:`check_request` too, unless ``force``); an interrupt is raised again once every
+        process the run started has stopped (see the module docstring).
 
     Examples
     --------
