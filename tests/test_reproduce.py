@@ -379,3 +379,46 @@ def test_a_signal_to_the_main_process_stops_every_worker_in_5_s_and_resume_finis
         {p.name for p in target.iterdir()}  # what the module's uninterrupted run wrote
     for p in target.iterdir():  # each file has the mode of the umask it was written under
         assert p.stat().st_mode & 0o777 == (0o600 if p.name in kept else 0o644), p.name
+
+
+def _long_task_with_a_process_of_its_own(ready: str) -> None:
+    """A worker's task: a child in a session of its own (as jupyter_client starts a kernel), then a long wait."""
+    import subprocess
+    import sys
+    import time
+
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"], start_new_session=True)
+    with open(ready, "w") as fh:
+        fh.write(str(child.pid))
+    time.sleep(120)
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads the process tree from /proc (Linux)")
+def test_stopping_a_run_ends_its_workers_and_their_processes_and_nothing_else(tmp_path):
+    import subprocess
+    import sys
+    import time
+    from concurrent.futures import ProcessPoolExecutor
+
+    from higsym.reproduce import _one_blas_thread, _stop_processes
+
+    mine = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])  # the caller's own process
+    pool = ProcessPoolExecutor(1, initializer=_one_blas_thread)
+    try:
+        ready = tmp_path / "ready"
+        pool.submit(_long_task_with_a_process_of_its_own, str(ready))
+        deadline = time.monotonic() + 60
+        while not (ready.exists() and ready.read_text()) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        grandchild = int(ready.read_text())
+        (worker,) = pool._processes
+        tree = {p for p in _below(os.getpid()) if p[0] in (worker, grandchild)}
+        assert {pid for pid, _ in tree} == {worker, grandchild}
+        _stop_processes(pool)
+        table = _processes()
+        assert not [p for p in tree if table.get(p[0], (None, None))[1] == p[1]]  # both gone
+        assert mine.poll() is None  # the caller's process untouched
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+        mine.kill()
+        mine.wait()

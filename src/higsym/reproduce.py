@@ -573,11 +573,11 @@ def _process_stat(pid: int) -> tuple[int, str, int] | None:
     return int(fields[1]), fields[0], int(fields[19])
 
 
-def _descendants(root: int) -> dict[int, int]:
-    """Every living process below ``root`` (children, theirs, ...) as ``{pid: start time}``, read from /proc.
+def _descendants(roots) -> dict[int, int]:
+    """Every living process below the processes ``roots`` (children, theirs, ...) as ``{pid: start time}``.
 
-    The notebooks' kernels are grandchildren of this process in sessions of their own (jupyter_client starts
-    them so), so neither ``pool._processes`` nor the process group finds them.
+    Read from /proc: the notebooks' kernels run in sessions of their own (jupyter_client starts them so),
+    so the process group does not find them.
     """
     children: dict[int, list[int]] = {}
     start: dict[int, int] = {}
@@ -588,7 +588,7 @@ def _descendants(root: int) -> dict[int, int]:
                 children.setdefault(stat[0], []).append(int(entry.name))
                 start[int(entry.name)] = stat[2]
     found: dict[int, int] = {}
-    todo = [root]
+    todo = list(roots)
     while todo:
         for pid in children.get(todo.pop(), []):
             if pid not in found:
@@ -636,35 +636,34 @@ def _wait_gone(processes: dict[int, int], timeout: float) -> None:
 
 
 def _stop_processes(pool, grace: float = STOP_GRACE_S) -> None:
-    """Stop every process this one started: the pool's workers, the notebooks' kernels and what they started.
+    """Stop the pool's workers and every process below them (the notebooks' kernels and what they started).
 
-    The tree is frozen first (SIGSTOP, read again until nothing new appears), so that no process starts
-    another meanwhile. The workers (this process's children) then get SIGKILL: they hold nothing to save
-    (every result goes to this process, which writes every file), and SIGTERM would not end one at once
-    (nbclient handles SIGTERM while a notebook runs; a Python handler runs only when the main thread
-    next runs Python, not inside a compiled loop). Every process below them gets SIGTERM, and SIGKILL if
-    still there after ``grace`` seconds; the connection files of the kernels are removed. The exited
-    workers are reaped by the pool's own thread (or at this process's exit). Without /proc (not Linux)
-    the pool's workers are killed, which a kernel notices within a few seconds (ipykernel watches its
-    parent).
+    Only those: a program that calls :func:`main` may have processes of its own. The tree is frozen
+    first (SIGSTOP, read again until nothing new appears), so that no process starts another meanwhile.
+    The workers then get SIGKILL: they hold nothing to save (every result goes to this process, which
+    writes every file), and SIGTERM would not end one at once (nbclient handles SIGTERM while a
+    notebook runs; a Python handler runs only when the main thread next runs Python, not inside a
+    compiled loop). Every process below them gets SIGTERM, and SIGKILL if still there after ``grace``
+    seconds; the connection files of the kernels are removed. The exited workers are reaped by the
+    pool's own thread (or at this process's exit). Without /proc (not Linux) the workers are killed,
+    which a kernel notices within a few seconds (ipykernel watches its parent).
     """
+    processes = dict(getattr(pool, "_processes", None) or {})  # {pid: Process}: the executor's own record
     if not os.path.isdir("/proc/self"):
-        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        for proc in processes.values():
             proc.kill()
         return
-    me = os.getpid()
+    workers = {pid: stat[2] for pid in processes if (stat := _process_stat(pid)) is not None}
     frozen: dict[int, int] = {}
-    while True:
-        new = {pid: t for pid, t in _descendants(me).items() if pid not in frozen}
-        if not new:
-            break
+    new = workers
+    while new:
         for pid, t in new.items():
             _signal(pid, t, signal.SIGSTOP)
         frozen.update(new)
+        new = {pid: t for pid, t in _descendants(frozen).items() if pid not in frozen}
     connection_files = [f for f in map(_connection_file, frozen) if f is not None]
     for pid, t in frozen.items():
-        stat = _process_stat(pid)
-        _signal(pid, t, signal.SIGKILL if stat is not None and stat[0] == me else signal.SIGTERM)
+        _signal(pid, t, signal.SIGKILL if pid in workers else signal.SIGTERM)
         _signal(pid, t, signal.SIGCONT)
     _wait_gone(frozen, grace)
     for pid, t in frozen.items():  # a process with a SIGTERM handler of its own that did not end in time
