@@ -422,3 +422,42 @@ def test_stopping_a_run_ends_its_workers_and_their_processes_and_nothing_else(tm
         pool.shutdown(wait=True, cancel_futures=True)
         mine.kill()
         mine.wait()
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads the process tree from /proc (Linux)")
+def test_stopping_a_run_during_a_notebook_ends_its_kernel_and_removes_the_connection_file(tmp_path):
+    """A worker running a notebook in its kept kernel (as reproduce runs them): the kernel, in a session of its
+    own, is stopped with the worker, and its connection file (named on its command line) removed."""
+    pytest.importorskip("nbclient")
+    pytest.importorskip("jupytext")
+    pytest.importorskip("ipykernel")
+    import time
+    from concurrent.futures import ProcessPoolExecutor
+
+    from higsym.reproduce import _execute_notebook, _one_blas_thread, _stop_processes
+
+    notebook = tmp_path / "01_slow.py"
+    notebook.write_text(f"# %%\nopen({str(tmp_path / 'running')!r}, 'w').close()\nimport time\ntime.sleep(120)\n")
+    pool = ProcessPoolExecutor(1, initializer=_one_blas_thread)
+    try:
+        pool.submit(_execute_notebook, str(notebook), 600, True)
+        deadline = time.monotonic() + 120
+        while not (tmp_path / "running").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert (tmp_path / "running").exists(), "the notebook did not start"
+        (worker,) = pool._processes
+        tree = _below(worker) | {(worker, _processes()[worker][1])}
+        kernels = []
+        for pid, _ in tree:
+            with open(f"/proc/{pid}/cmdline") as fh:
+                args = fh.read().split("\0")
+            if "ipykernel_launcher" in args:
+                kernels.append(args[args.index("-f") + 1])
+        assert len(kernels) == 1 and os.path.isfile(kernels[0]) and os.getsid(worker) != os.getsid(
+            next(pid for pid, _ in tree if pid != worker))  # the kernel runs in a session of its own
+        _stop_processes(pool)
+        table = _processes()
+        assert not [p for p in tree if table.get(p[0], (None, None))[1] == p[1]]  # worker and kernel gone
+        assert not os.path.exists(kernels[0])
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)

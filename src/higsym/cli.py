@@ -261,7 +261,17 @@ def _raise_terminated(signum, _frame):
 
 
 class _TermAsInterrupt:
-    """SIGTERM raises :class:`Terminated` in the block (main thread, where SIGTERM had its default action)."""
+    """SIGTERM raises :class:`Terminated` in the block (main thread, where SIGTERM had its default action).
+
+    With ``program`` (the ``higsym`` program itself, not a call from Python), an interrupt leaving the
+    block leaves SIGINT and SIGTERM ignored for the moments left before the process exits: its clean-up
+    is done (``reproduce`` has stopped its workers), and another signal would otherwise end it by the
+    signal itself (SIGTERM's default action, or Python's finalization's, which puts the handlers back
+    to the default) instead of with the one line and the status.
+    """
+
+    def __init__(self, program: bool):
+        self.program = program
 
     def __enter__(self):
         self.old = None
@@ -270,8 +280,13 @@ class _TermAsInterrupt:
             self.old = signal.signal(signal.SIGTERM, _raise_terminated)
         return self
 
-    def __exit__(self, *exc) -> None:
-        if self.old is not None:
+    def __exit__(self, kind, *_) -> None:
+        if self.old is None:
+            return
+        if self.program and kind is not None and issubclass(kind, KeyboardInterrupt):
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, signal.SIG_IGN)
+        else:
             signal.signal(signal.SIGTERM, self.old)
 
 
@@ -293,7 +308,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     2
     """
     try:
-        with _TermAsInterrupt():
+        with _TermAsInterrupt(program=argv is None):
             ns = build_parser().parse_args(argv)
             return ns.func(ns)
     except OSError as exc:
@@ -305,23 +320,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"higsym: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: one line, the shell's status (reproduce: --resume finishes)
-        if argv is None:
-            _ending()
         terminated = isinstance(exc, Terminated)
         print("higsym: terminated" if terminated else "higsym: interrupted", file=sys.stderr)
         return Terminated.status if terminated else 130
-
-
-def _ending() -> None:
-    """The ``higsym`` program, interrupted, ignores SIGINT and SIGTERM for the moments left before it exits.
-
-    Its clean-up is done (``reproduce`` has stopped its workers); Python's finalization puts the handlers it
-    installed back to the default action, under which another Ctrl-C would end the process by the signal
-    itself instead of with the status and the line above.
-    """
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, signal.SIG_IGN)
 
 
 __all__ = ["ELEMENTS", "Terminated", "main", "build_parser"]

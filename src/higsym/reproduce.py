@@ -598,19 +598,20 @@ def _descendants(roots) -> dict[int, int]:
 
 
 def _connection_file(pid: int) -> Path | None:
-    """The connection file of the Jupyter kernel ``pid`` (``-f .../kernel-<id>.json`` on its command line), if any.
+    """The connection file of the Jupyter kernel ``pid`` (the ``.json`` after ``-f`` on an ipykernel command line).
 
     A kernel's manager removes it when it shuts the kernel down; a kernel stopped with its worker leaves it
-    (in Jupyter's runtime folder) unless the stopper removes it.
+    (a temporary file, or one in Jupyter's runtime folder) unless the stopper removes it.
     """
     try:
         with open(f"/proc/{pid}/cmdline", "rb") as fh:
             args = fh.read().decode(errors="replace").split("\0")
     except OSError:
         return None
+    if not any("ipykernel" in a for a in args[:3]):
+        return None
     for flag, value in zip(args, args[1:]):
-        name = Path(value).name
-        if flag == "-f" and name.startswith("kernel-") and name.endswith(".json"):
+        if flag == "-f" and value.endswith(".json"):
             return Path(value)
     return None
 
