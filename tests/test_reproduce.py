@@ -256,7 +256,12 @@ def test_the_disk_cache_is_keyed_by_the_source_and_can_be_turned_off(tmp_path, m
 # --- interrupts: SIGINT or SIGTERM to the main process only (timeout -s INT, a job scheduler, an IDE's stop) ---
 
 _LIGHT_FIGURES = '''
+import signal
 import sys
+
+# SIGINT raises KeyboardInterrupt, as in a terminal's foreground job (a process started in the background by a
+# shell without job control inherits SIGINT ignored, and Python keeps it so)
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 import matplotlib.pyplot as plt
 

@@ -704,10 +704,11 @@ def _shut_down(sched: "_Scheduler", pool, blas, stop: bool) -> None:
     process it started stopped (:func:`_stop_processes`), with further signals deferred meanwhile.
 
     A signal that lands before the deferral is in place interrupts this once: it starts again with ``stop``
-    (each part may run twice), so that no worker outlives the run however many signals arrive; that
-    interrupt is raised when the processes are gone.
+    (each part may run twice), so that no worker outlives the run however many signals arrive. After a
+    normal run that interrupt is raised when the processes are gone; after an interrupt or an error
+    (``stop`` given) the caller raises its own, the first.
     """
-    interrupt = None
+    first, interrupt = stop, None
     while True:
         try:
             with _SignalsDeferred():
@@ -720,7 +721,7 @@ def _shut_down(sched: "_Scheduler", pool, blas, stop: bool) -> None:
             break
         except KeyboardInterrupt as exc:
             stop, interrupt = True, exc
-    if interrupt is not None:
+    if interrupt is not None and not first:
         raise interrupt
 
 
