@@ -284,8 +284,9 @@ sys.exit(main())
 '''
 
 
-def _processes() -> dict:
-    """``{pid: (parent pid, start time)}`` of every living process, read from /proc (the test's own reading)."""
+def _processes(session: int | None = None) -> dict:
+    """``{pid: (parent pid, start time)}`` of every living process (a zombie has exited), read from /proc (the
+    test's own reading); only those of ``session`` when given."""
     table = {}
     for name in filter(str.isdigit, os.listdir("/proc")):
         try:
@@ -294,7 +295,7 @@ def _processes() -> dict:
         except (OSError, ValueError):
             continue
         rest = text[text.rindex(")") + 2:].split()
-        if rest[0] != "Z":
+        if rest[0] != "Z" and (session is None or int(rest[3]) == session):
             table[int(name)] = (int(rest[1]), int(rest[19]))
     return table
 
@@ -361,11 +362,11 @@ def test_a_signal_to_the_main_process_stops_every_worker_in_5_s_and_resume_finis
         err = errors.read()
         errors.close()
     assert proc.returncode == status and err.strip().splitlines()[-1] == line and "Traceback" not in err, err
-    assert elapsed < 5
-    left = {p for p in seen if p[0] in _processes() and _processes()[p[0]][1] == p[1]}
+    assert elapsed < 5, (elapsed, err)
+    table = _processes()
+    left = {p for p in seen if table.get(p[0], (None, None))[1] == p[1]}
     assert not left, left  # no worker (nor anything they started) outlived the run
-    with pytest.raises(ProcessLookupError):
-        os.killpg(proc.pid, 0)  # nothing left in the run's session either
+    assert not _processes(session=proc.pid)  # nothing left in the run's session either (zombies being reaped aside)
     manifest = json.loads((target / "manifest.json").read_text())
     listed = {n for e in manifest["steps"].values() for n in e["files"]}
     present = {p.name for p in target.iterdir()} - {"manifest.json"}
