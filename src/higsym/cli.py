@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from typing import Sequence
 
 from . import __version__
@@ -109,7 +111,7 @@ def _element(ns: argparse.Namespace):
 
 def _table(ns: argparse.Namespace):
     from ._params import check_dps, check_integer, check_positive
-    from .tables import MAX_N, WORK_BUDGET_S, estimated_seconds, harmonic_table
+    from .tables import MAX_N, check_table_work, harmonic_table
 
     model = _element(ns)  # every parameter checked before the estimate
     check_positive("omega", _omegas(ns))
@@ -117,15 +119,9 @@ def _table(ns: argparse.Namespace):
     dps = check_dps(ns.dps)
     if dps is not None and getattr(ns, "element", "higs") in ("reset-cglp", "higs-cglp"):
         raise ValueError(f"--dps is not available for --element {ns.element} (a CgLp evaluates in float64)")
-    omegas = _omegas(ns)
-    rows = n_max if ns.even else (n_max + 1) // 2
-    seconds = estimated_seconds(rows, len(omegas), dps)
-    if seconds > WORK_BUDGET_S and not ns.force:
-        digits = "float64" if dps is None else f"--dps {dps}"
-        raise ValueError(f"--n-max {n_max} at {len(omegas)} frequenc{'y' if len(omegas) == 1 else 'ies'} and {digits} "
-                         f"is about {seconds:.3g} s of work (budget {WORK_BUDGET_S:g} s); ask for fewer harmonics, "
-                         "digits or frequencies, or add --force")
-    return harmonic_table(model, ns.omega, n_max, dps, ns.even)
+    # the budget of harmonic_table, checked here first for the message in the options' spelling
+    check_table_work(n_max, len(_omegas(ns)), dps, ns.even, ns.force, flags=True)
+    return harmonic_table(model, ns.omega, n_max, dps, ns.even, force=True)
 
 
 def _cmd_harmonics(ns: argparse.Namespace) -> int:
@@ -235,19 +231,73 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_reproduce(ns) -> int:
+    from .reproduce import check_request, parse_pd_poles
     from .reproduce import main as reproduce
-    from .reproduce import parse_pd_poles
 
+    pd_poles = parse_pd_poles(ns.pd_poles)
+    check_request(pd_poles, ns.closed_loop_frequencies, ns.force, flags=True)  # reproduce's own, in the options' words
     return reproduce(ns.out, notebooks=not ns.skip_notebooks, verification=not ns.skip_verification,
-                     pd_poles=parse_pd_poles(ns.pd_poles), closed_loop_frequencies=ns.closed_loop_frequencies,
+                     pd_poles=pd_poles, closed_loop_frequencies=ns.closed_loop_frequencies,
                      force=ns.force, resume=ns.resume, cache=not ns.no_cache)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread while :func:`main` runs a command, as Ctrl-C raises KeyboardInterrupt.
+
+    So that ``kill``, a job scheduler's or an IDE's stop ends a command as Ctrl-C does: its clean-up runs
+    (no partial file; ``reproduce`` stops its workers and leaves a manifest that ``--resume`` finishes).
+
+    Examples
+    --------
+    >>> issubclass(Terminated, KeyboardInterrupt), Terminated.status
+    (True, 143)
+    """
+
+    status = 128 + 15  # the shell's status for a process ended by SIGTERM
+
+
+def _raise_terminated(signum, _frame):
+    raise Terminated()
+
+
+class _TermAsInterrupt:
+    """SIGTERM raises :class:`Terminated` in the block (main thread, where SIGTERM had its default action).
+
+    With ``program`` (the ``higsym`` program itself, not a call from Python), an interrupt leaving the
+    block leaves SIGINT and SIGTERM ignored for the moments left before the process exits: its clean-up
+    is done (``reproduce`` has stopped its workers), and another signal would otherwise end it by the
+    signal itself (SIGTERM's default action, or Python's finalization's, which puts the handlers back
+    to the default) instead of with the one line and the status.
+    """
+
+    def __init__(self, program: bool):
+        self.program = program
+
+    def __enter__(self):
+        self.old = None
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:  # an embedding program's own handler stays
+            self.old = signal.signal(signal.SIGTERM, _raise_terminated)
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        if self.old is None:
+            return
+        if self.program and kind is not None and issubclass(kind, KeyboardInterrupt):
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, signal.SIG_IGN)
+        else:
+            signal.signal(signal.SIGTERM, self.old)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``higsym`` command with the arguments ``argv`` (default ``sys.argv[1:]``).
 
     Returns the exit status: 0, or 2 after one line on stderr for bad input or an OS error
-    (no traceback, nothing written); 130 after one line when interrupted (Ctrl-C).
+    (no traceback, nothing written); after one line, 130 when interrupted (Ctrl-C, SIGINT) and 143
+    when terminated (SIGTERM, see :class:`Terminated`). An interrupted ``reproduce`` has stopped its
+    worker processes and the kernels they started, and its ``manifest.json`` lets ``--resume``
+    finish the run.
 
     Examples
     --------
@@ -258,8 +308,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     2
     """
     try:
-        ns = build_parser().parse_args(argv)
-        return ns.func(ns)
+        with _TermAsInterrupt(program=argv is None):
+            ns = build_parser().parse_args(argv)
+            return ns.func(ns)
     except OSError as exc:
         where, reason = exc.filename, exc.strerror or str(exc)
         print(f"higsym: error: cannot write {where}: {reason}" if where else f"higsym: error: {reason}",
@@ -268,12 +319,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (_UsageError, ValueError, TypeError) as exc:
         print(f"higsym: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:  # Ctrl-C: one line, the shell's status for SIGINT (reproduce: --resume finishes)
-        print("higsym: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: one line, the shell's status (reproduce: --resume finishes)
+        terminated = isinstance(exc, Terminated)
+        print("higsym: terminated" if terminated else "higsym: interrupted", file=sys.stderr)
+        return Terminated.status if terminated else 130
 
 
-__all__ = ["ELEMENTS", "main", "build_parser"]
+__all__ = ["ELEMENTS", "Terminated", "main", "build_parser"]
 
 
 if __name__ == "__main__":  # pragma: no cover

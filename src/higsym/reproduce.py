@@ -31,7 +31,16 @@ data, the errata, each grid point of the gate, each executed notebook, keyed by 
 cached on disk by the source of the installed package and their arguments (:mod:`higsym._cache`:
 ``$HIGSYM_CACHE_DIR``, default ``~/.cache/higsym``), so a re-run recomputes only what changed;
 ``cache=False`` (``--no-cache``) neither reads nor writes it, in the workers and the notebooks'
-kernels too.
+kernels too. Every file gets the mode of an ordinary new file under the umask (:mod:`higsym._io`).
+
+An interrupt (Ctrl-C, or SIGINT or SIGTERM to this process alone, as ``timeout``, a job scheduler
+or an IDE's stop button send them; SIGTERM through the command line, :class:`higsym.cli.Terminated`)
+or an error stops every process the run started, whatever it is doing (a notebook's kernel, numba
+compiling, a long task): the workers and the kernels they started, found through ``/proc`` (the
+kernels run in sessions of their own), are stopped within a second or two, further signals are held
+back until that is done, and the interrupt is raised; ``manifest.json`` then lists every file there,
+and ``resume`` finishes the run. The workers ignore SIGINT, so that a terminal's Ctrl-C, which
+reaches the whole process group, is handled here alone.
 """
 
 from __future__ import annotations
@@ -43,6 +52,7 @@ import itertools
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -57,7 +67,7 @@ from . import cglp, closedloop, plots
 from . import verification as gate
 from ._cache import DiskCache
 from ._io import TEMP_MARK, atomic_write
-from ._params import check_integer
+from ._params import check_integer, refuse_work
 from ._version import __version__
 from .closedloop import PIDParameters, proper_pd_step
 from .model import ALPHAS, FractionalHIGS
@@ -101,12 +111,14 @@ def parse_pd_poles(text: str) -> tuple:
     return tuple(poles)
 
 
-def check_request(pd_poles: tuple, closed_loop_frequencies: int, force: bool = False) -> None:
+def check_request(pd_poles: tuple, closed_loop_frequencies: int, force: bool = False, flags: bool = False) -> None:
     """Refuse, before any work, a request that cannot finish in reasonable time (unless ``force``).
 
     A PD pole whose step (:func:`higsym.closedloop.proper_pd_step`) is below :data:`STEP_FLOOR`,
     or more than :data:`MAX_CLOSED_LOOP_FREQUENCIES` closed-loop frequencies: a ``ValueError``
-    that names the option and says how to proceed.
+    (:func:`higsym._params.refuse_work`) that names the parameter, its value and the limit, and says
+    that ``force=True`` lifts it (``flags``: the options' spelling, ``--force``, as ``higsym
+    reproduce`` reports it).
 
     Examples
     --------
@@ -114,25 +126,26 @@ def check_request(pd_poles: tuple, closed_loop_frequencies: int, force: bool = F
     >>> check_request((1e300,), 40)
     Traceback (most recent call last):
     ...
-    ValueError: --pd-poles 1e+300: the PD pole needs a step of ... s, below the floor 1e-07 s; ...
+    ValueError: pd_poles 1e+300 is a PD pole that needs a step of ... s, below the floor 1e-07 s; ask for poles ...
+    >>> check_request((1e300,), 40, force=True)
     """
-    check_integer("--closed-loop-frequencies", closed_loop_frequencies, 2)
+    name = {True: ("--pd-poles", "--closed-loop-frequencies"), False: ("pd_poles", "closed_loop_frequencies")}[flags]
+    check_integer(name[1], closed_loop_frequencies, 2)
     if not pd_poles:
-        raise ValueError("--pd-poles must list at least one PD ('ideal' or a factor of omega_t)")
+        raise ValueError(f"{name[0]} must list at least one PD ('ideal' or a factor of omega_t)")
     if force:
         return
     omega_t = PIDParameters().omega_t
     largest = 0.25 / (STEP_FLOOR * omega_t)
     for f in pd_poles:
         if f is not None and proper_pd_step(f * omega_t) < STEP_FLOOR:
-            raise ValueError(f"--pd-poles {f:g}: the PD pole needs a step of {proper_pd_step(f * omega_t):.3g} s, "
-                             f"below the floor {STEP_FLOOR:g} s; ask for poles up to {largest:.0f} omega_t, "
-                             "or add --force")
+            refuse_work(f"{name[0]} {f:g}", f"a PD pole that needs a step of {proper_pd_step(f * omega_t):.3g} s, "
+                        f"below the floor {STEP_FLOOR:g} s", f"ask for poles up to {largest:.0f} omega_t", flags)
     if closed_loop_frequencies > MAX_CLOSED_LOOP_FREQUENCIES:
-        raise ValueError(f"--closed-loop-frequencies {closed_loop_frequencies}: {closed_loop_frequencies} orbits "
-                         f"with {CLOSED_LOOP_HARMONICS} harmonics for each of {len(plots.CLOSED_LOOP_ALPHAS)} alphas "
-                         f"is beyond the budget of {MAX_CLOSED_LOOP_FREQUENCIES} frequencies; ask for at most "
-                         f"{MAX_CLOSED_LOOP_FREQUENCIES}, or add --force")
+        refuse_work(f"{name[1]} {closed_loop_frequencies}",
+                    f"{closed_loop_frequencies} orbits with {CLOSED_LOOP_HARMONICS} harmonics for each of "
+                    f"{len(plots.CLOSED_LOOP_ALPHAS)} alphas, beyond the budget of {MAX_CLOSED_LOOP_FREQUENCIES} "
+                    "frequencies", f"ask for at most {MAX_CLOSED_LOOP_FREQUENCIES}", flags)
 
 
 MANIFEST = "manifest.json"
@@ -317,6 +330,25 @@ def _kept_kernel_manager():
     return km, True
 
 
+class _SignalsKept:
+    """SIGINT's and SIGTERM's handlers as they were before the block (main thread; elsewhere a no-op).
+
+    nbclient adds its own handlers to its event loop while a notebook runs and, on removing them,
+    leaves SIGINT at Python's default handler (raise KeyboardInterrupt), whatever it was before: a
+    worker's ``SIG_IGN`` (:func:`_worker_signals`) would be lost after its first notebook.
+    """
+
+    def __enter__(self):
+        main = threading.current_thread() is threading.main_thread()
+        self.old = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)} if main else {}
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self.old.items():
+            if handler is not None:  # None: set outside Python, not restorable from here
+                signal.signal(sig, handler)
+
+
 def _execute_notebook(path: str, timeout: int = 600, keep_kernel: bool = False) -> str:
     """The notebook ``path`` (jupytext percent format) executed, as ``.ipynb`` text.
 
@@ -338,10 +370,18 @@ def _execute_notebook(path: str, timeout: int = 600, keep_kernel: bool = False) 
     resources = {"metadata": {"path": str(path.parent)}}
     # the kernel's own start-up chatter (ipykernel's transport warning) would break the progress lines;
     # a failing cell is still an error output in the notebook and an exception here
-    if not keep_kernel:
+    with _SignalsKept():
+        if keep_kernel:
+            return _execute_in_kept_kernel(nb, path, timeout, resources)
         NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources).execute(
             stderr=subprocess.DEVNULL)
-        return nbformat.writes(nb)
+    return nbformat.writes(nb)
+
+
+def _execute_in_kept_kernel(nb, path: Path, timeout: int, resources: dict) -> str:
+    import nbformat
+    from nbclient import NotebookClient
+
     km, new = _kept_kernel_manager()
     if not new:
         reset = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(_RESET_CELL + f"__import__('os').chdir("
@@ -501,10 +541,188 @@ BLAS_THREADS = 1
 
 def _one_blas_thread() -> None:
     """A worker's set-up (:data:`BLAS_THREADS`): this process's BLAS and, through the environment, that of the
-    kernels it starts for the notebooks."""
+    kernels it starts for the notebooks; and its signals (:func:`_worker_signals`)."""
     os.environ["OPENBLAS_NUM_THREADS"] = os.environ["OMP_NUM_THREADS"] = str(BLAS_THREADS)
     for setter in blas_libraries():
         setter(BLAS_THREADS)
+    _worker_signals()
+
+
+def _worker_signals() -> None:
+    """A worker ignores SIGINT: the main process alone decides when the run stops (:func:`_stop_processes`).
+
+    Ctrl-C in a terminal reaches the whole process group; a worker that raised KeyboardInterrupt would print
+    a traceback of its own, and one interrupted between two tasks would die beside its kept kernel.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+#: seconds the kernels (and the processes below them) have after SIGTERM before SIGKILL: a kernel ends at once
+#: (SIGTERM's default action), only a process a notebook started with a handler of its own may take longer
+STOP_GRACE_S = 1.5
+
+
+def _process_stat(pid: int) -> tuple[int, str, int] | None:
+    """``(parent pid, state, start time)`` of ``pid`` from ``/proc/<pid>/stat``, or None when it is gone."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            text = fh.read().decode(errors="replace")
+    except OSError:
+        return None
+    fields = text[text.rindex(")") + 2:].split()  # after "pid (comm) ": comm may hold spaces and brackets
+    return int(fields[1]), fields[0], int(fields[19])
+
+
+def _descendants(roots) -> dict[int, int]:
+    """Every living process below the processes ``roots`` (children, theirs, ...) as ``{pid: start time}``.
+
+    Read from /proc: the notebooks' kernels run in sessions of their own (jupyter_client starts them so),
+    so the process group does not find them.
+    """
+    children: dict[int, list[int]] = {}
+    start: dict[int, int] = {}
+    for entry in os.scandir("/proc"):
+        if entry.name.isdigit():
+            stat = _process_stat(int(entry.name))
+            if stat is not None and stat[1] != "Z":
+                children.setdefault(stat[0], []).append(int(entry.name))
+                start[int(entry.name)] = stat[2]
+    found: dict[int, int] = {}
+    todo = list(roots)
+    while todo:
+        for pid in children.get(todo.pop(), []):
+            if pid not in found:
+                found[pid] = start[pid]
+                todo.append(pid)
+    return found
+
+
+def _connection_file(pid: int) -> Path | None:
+    """The connection file of the Jupyter kernel ``pid`` (the ``.json`` after ``-f`` on an ipykernel command line).
+
+    A kernel's manager removes it when it shuts the kernel down; a kernel stopped with its worker leaves it
+    (a temporary file, or one in Jupyter's runtime folder) unless the stopper removes it.
+    """
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            args = fh.read().decode(errors="replace").split("\0")
+    except OSError:
+        return None
+    if not any("ipykernel" in a for a in args[:3]):
+        return None
+    for flag, value in zip(args, args[1:]):
+        if flag == "-f" and value.endswith(".json"):
+            return Path(value)
+    return None
+
+
+def _alive(pid: int, started: int) -> bool:
+    """``pid`` is still the process that started at ``started`` and has not exited (a zombie has)."""
+    stat = _process_stat(pid)
+    return stat is not None and stat[2] == started and stat[1] != "Z"
+
+
+def _signal(pid: int, started: int, sig: int) -> None:
+    if _alive(pid, started):  # never a process that took a freed pid
+        try:
+            os.kill(pid, sig)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+def _wait_gone(processes: dict[int, int], timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and any(_alive(pid, t) for pid, t in processes.items()):
+        time.sleep(0.01)
+
+
+def _stop_processes(pool, grace: float = STOP_GRACE_S) -> None:
+    """Stop the pool's workers and every process below them (the notebooks' kernels and what they started).
+
+    Only those: a program that calls :func:`main` may have processes of its own. The tree is frozen
+    first (SIGSTOP, read again until nothing new appears), so that no process starts another meanwhile.
+    The workers then get SIGKILL: they hold nothing to save (every result goes to this process, which
+    writes every file), and SIGTERM would not end one at once (nbclient handles SIGTERM while a
+    notebook runs; a Python handler runs only when the main thread next runs Python, not inside a
+    compiled loop). Every process below them gets SIGTERM, and SIGKILL if still there after ``grace``
+    seconds; the connection files of the kernels are removed. The exited workers are reaped by the
+    pool's own thread (or at this process's exit). Without /proc (not Linux) the workers are killed,
+    which a kernel notices within a few seconds (ipykernel watches its parent).
+    """
+    processes = dict(getattr(pool, "_processes", None) or {})  # {pid: Process}: the executor's own record
+    if not os.path.isdir("/proc/self"):
+        for proc in processes.values():
+            proc.kill()
+        return
+    workers = {pid: stat[2] for pid in processes if (stat := _process_stat(pid)) is not None}
+    frozen: dict[int, int] = {}
+    new = workers
+    while new:
+        for pid, t in new.items():
+            _signal(pid, t, signal.SIGSTOP)
+        frozen.update(new)
+        new = {pid: t for pid, t in _descendants(frozen).items() if pid not in frozen}
+    connection_files = [f for f in map(_connection_file, frozen) if f is not None]
+    for pid, t in frozen.items():
+        _signal(pid, t, signal.SIGKILL if pid in workers else signal.SIGTERM)
+        _signal(pid, t, signal.SIGCONT)
+    _wait_gone(frozen, grace)
+    for pid, t in frozen.items():  # a process with a SIGTERM handler of its own that did not end in time
+        _signal(pid, t, signal.SIGKILL)
+    _wait_gone(frozen, grace)
+    for path in connection_files:
+        try:
+            path.unlink()
+        except OSError:  # removed by its kernel's manager, or never written
+            pass
+
+
+class _SignalsDeferred:
+    """SIGINT and SIGTERM noted, not raised, in the main thread while the run shuts down (a second Ctrl-C then
+    would interrupt the shutdown itself and leave the workers running); a no-op in any other thread.
+
+    On leaving without an exception, the first signal noted is raised again under the handler it had, so
+    that an interrupt during a normal shutdown still ends the run as an interrupt.
+    """
+
+    def __enter__(self):
+        self.old, self.noted = {}, []
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.old[sig] = signal.signal(sig, lambda signum, _frame: self.noted.append(signum))
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        for sig, handler in self.old.items():
+            signal.signal(sig, handler)
+        if self.noted and kind is None:
+            signal.raise_signal(self.noted[0])
+
+
+def _shut_down(sched: "_Scheduler", pool, blas, stop: bool) -> None:
+    """The end of :func:`main`: the scheduler closed and, with ``stop`` (an interrupt or an error), every
+    process it started stopped (:func:`_stop_processes`), with further signals deferred meanwhile.
+
+    A signal that lands before the deferral is in place interrupts this once: it starts again with ``stop``
+    (each part may run twice), so that no worker outlives the run however many signals arrive. After a
+    normal run that interrupt is raised when the processes are gone; after an interrupt or an error
+    (``stop`` given) the caller raises its own, the first.
+    """
+    first, interrupt = stop, None
+    while True:
+        try:
+            with _SignalsDeferred():
+                blas.__exit__(None, None, None)
+                sched.close()
+                if stop:
+                    _stop_processes(pool)
+                if pool is not None:
+                    pool.shutdown(wait=False, cancel_futures=True)
+            break
+        except KeyboardInterrupt as exc:
+            stop, interrupt = True, exc
+    if interrupt is not None and not first:
+        raise interrupt
 
 
 def _text_hash(path: Path) -> str:
@@ -541,7 +759,9 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
     Returns
     -------
     int
-        0; bad input raises ``ValueError`` before anything is written.
+        0; bad input raises ``ValueError`` before anything is written (a request beyond the budgets
+        of :func:`check_request` too, unless ``force``); an interrupt is raised again once every
+        process the run started has stopped (see the module docstring).
 
     Examples
     --------
@@ -876,11 +1096,12 @@ def main(out: str = "out", notebooks: bool = True, verification: bool = True,
         run(pid_title, pid_table, " (in the workers from the start)")
         run(cl_title, closed_loop, " (in the workers from the start)")
         run(reset_title, reset_control, " (in the workers)")
+    except BaseException:  # an interrupt (Ctrl-C, SIGTERM through the CLI) or an error: no worker outlives it
+        _shut_down(sched, pool, blas, stop=True)
+        raise
+    else:
+        _shut_down(sched, pool, blas, stop=False)
     finally:
-        blas.__exit__(None, None, None)
-        sched.close()
-        if pool is not None:
-            pool.shutdown(wait=False, cancel_futures=True)
         if not cache:
             if no_cache_env is None:
                 os.environ.pop("HIGSYM_NO_CACHE", None)
