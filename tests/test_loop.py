@@ -209,30 +209,30 @@ def test_a_parallel_gain_does_not_make_a_strictly_proper_plant_feed_through():
 def test_row_blocked_products_are_the_whole_products():
     """The loop's long, narrow products in row blocks (no BLAS threads) give the numbers of the whole product, bit
     for bit, for contiguous and strided right-hand sides (the discretization's slices)."""
-    from higsym.loop import _ROWS, _rows_matmul
+    from higsym.recurrence import ROWS, rows_matmul
 
     rng = np.random.default_rng(3)
     E = rng.standard_normal((14, 14))
-    for rows in (1, _ROWS - 1, _ROWS, 3 * _ROWS + 7, 50_000):
+    for rows in (1, ROWS - 1, ROWS, 3 * ROWS + 7, 50_000):
         a = rng.standard_normal((rows, 6)) * 10.0 ** rng.integers(-6, 6, (rows, 6))
         for B in (E[:7, 3:9].T, np.ascontiguousarray(E[:6, :5]), E[:5, :6].T):
-            assert np.array_equal(_rows_matmul(a, B), a @ B)
+            assert np.array_equal(rows_matmul(a, B), a @ B)
 
 
 def test_the_kept_discretization_is_the_computed_one():
     """A kept matrix exponential comes back as the first: the same numbers and layout, a fresh copy each call."""
-    from higsym.loop import _DISCRETIZED, _discretize
+    from higsym.recurrence import DISCRETIZED, discretize
 
     loop = pid_loop(0.5)
     h = 1.2345e-6
-    first = _discretize(loop.A, loop.B, h)
-    assert any(k[-1] == h for k in _DISCRETIZED)
-    again = _discretize(loop.A, loop.B, h)
+    first = discretize(loop.A, loop.B, h)
+    assert any(k[-1] == h for k in DISCRETIZED)
+    again = discretize(loop.A, loop.B, h)
     for a, b in zip(first, again):
         assert np.array_equal(a, b) and a.strides == b.strides and not np.shares_memory(a, b)
     first[0][0, 0] += 1.0  # the caller's copy only
-    assert np.array_equal(_discretize(loop.A, loop.B, h)[0], again[0])
-    assert not np.array_equal(_discretize(loop.A, loop.B, 2 * h)[0], again[0])
+    assert np.array_equal(discretize(loop.A, loop.B, h)[0], again[0])
+    assert not np.array_equal(discretize(loop.A, loop.B, 2 * h)[0], again[0])
 
 
 #: linear loops (plant in unit feedback behind a gain) and horizons where each has settled to < 1e-5
