@@ -21,7 +21,7 @@ from .timedomain.simulator import simulate
 
 # name -> module: loaded on first attribute access (PEP 562), to keep `import higsym` light
 _LAZY = {
-    "Loop": "loop", "LoopResponse": "loop", "DivergenceWarning": "loop", "circle_criterion": "loop",
+    "Loop": "loop", "LoopResponse": "verdicts", "DivergenceWarning": "verdicts", "circle_criterion": "circle",
     "hosidf_frd": "loop", "pid_loop": "loop",
     "periodic_orbit": "orbits.orbit", "closed_loop_hosidf": "orbits.sweep", "verify_orbit": "orbits.checks",
     "OrbitError": "orbits.solver", "continue_orbit": "orbits.continuation", "steady_states": "orbits.subharmonic",
@@ -31,6 +31,7 @@ _LAZY = {
     "DiscreteHIGS": "discrete", "DiscreteGeneralizedHIGS": "discrete", "SampledLoop": "discrete",
     "sampled_pid_loop": "discrete",
     "harmonic_table": "tables",
+    "higs": "model",
 }
 
 

@@ -525,6 +525,40 @@ class Table:
         out = [self.title] + ["  ".join(x.rjust(wd) for x, wd in zip(row, width)) for row in cells]
         return "\n".join(out + self.notes)
 
+    #: the columns :meth:`plot` draws (those of :func:`cglp_table`)
+    PLOTTED = ("alpha", "lead_deg", "gamma_r", "higs_N3_over_N1", "reset_N3_over_N1", "higs_jump", "reset_jump")
+
+    def plot(self, ax=None) -> np.ndarray:
+        """The figure of :func:`cglp_table`: the lead against ``alpha`` (with the matched ``gamma_r``),
+        ``|N_3|/|N_1|`` of both CgLps, and their output's largest jump (three Axes); a table without
+        these columns (:attr:`PLOTTED`) is refused.
+
+        Examples
+        --------
+        >>> axes = cglp_table(alphas=(0.0, 1.0), samples=256).plot()
+        >>> axes.shape
+        (3,)
+        """
+        missing = [c for c in self.PLOTTED if c not in self.columns]
+        if missing:
+            raise ValueError(f"table must have the columns of cglp_table to be plotted; {self.title!r} lacks "
+                             f"{', '.join(missing)} (it has {', '.join(self.columns)})")
+        a0, a1, a2 = axes = new_axes(ax, 3, figsize=(6.4, 7), sharex=True)
+        al = np.array([r["alpha"] for r in self.rows])
+        a0.plot(al, [r["lead_deg"] for r in self.rows], "o-", color="C0")
+        a0.set_ylabel("phase at $\\omega_c$ (deg)")
+        for r in self.rows:
+            a0.annotate(f"$\\gamma_r$ = {r['gamma_r']:.2f}", (r["alpha"], r["lead_deg"]), fontsize=7,
+                        textcoords="offset points", xytext=(4, -10))
+        for name, color, label in (("higs", "C0", "HIGS CgLp"), ("reset", "C3", "reset CgLp (same lead)")):
+            a1.plot(al, [r[f"{name}_N3_over_N1"] for r in self.rows], "o-", color=color, label=label)
+            a2.plot(al, [r[f"{name}_jump"] for r in self.rows], "o-", color=color, label=label)
+        a1.set_ylabel("$|N_3|/|N_1|$ at $\\omega_c$")
+        a2.set_ylabel("largest output jump")
+        a2.set_xlabel("$\\alpha$")
+        a1.legend(fontsize=8)
+        return axes
+
 
 def cglp_table(alphas=(0.0, 0.2, 0.4, 0.6, 0.68, 0.8, 1.0), omega_c: float = 1.0, ratio_r: float = 10.0,
                ratio_f: float = 10.0, band: tuple[float, float] | None = None, samples: int = 1024) -> Table:
@@ -569,8 +603,7 @@ def cglp_table(alphas=(0.0, 0.2, 0.4, 0.6, 0.68, 0.8, 1.0), omega_c: float = 1.0
 
 
 def plot_cglp_table(table: Table, ax=None) -> np.ndarray:
-    """The figure of :func:`cglp_table`: the lead against ``alpha`` (with the matched ``gamma_r``), ``|N_3|/|N_1|``
-    of both CgLps, and their output's largest jump (three Axes).
+    """The figure of :func:`cglp_table`: ``table.plot(ax)`` (:meth:`Table.plot`), as a function.
 
     Examples
     --------
@@ -578,21 +611,7 @@ def plot_cglp_table(table: Table, ax=None) -> np.ndarray:
     >>> axes.shape
     (3,)
     """
-    a0, a1, a2 = axes = new_axes(ax, 3, figsize=(6.4, 7), sharex=True)
-    al = np.array([r["alpha"] for r in table.rows])
-    a0.plot(al, [r["lead_deg"] for r in table.rows], "o-", color="C0")
-    a0.set_ylabel("phase at $\\omega_c$ (deg)")
-    for r in table.rows:
-        a0.annotate(f"$\\gamma_r$ = {r['gamma_r']:.2f}", (r["alpha"], r["lead_deg"]), fontsize=7,
-                    textcoords="offset points", xytext=(4, -10))
-    for name, color, label in (("higs", "C0", "HIGS CgLp"), ("reset", "C3", "reset CgLp (same lead)")):
-        a1.plot(al, [r[f"{name}_N3_over_N1"] for r in table.rows], "o-", color=color, label=label)
-        a2.plot(al, [r[f"{name}_jump"] for r in table.rows], "o-", color=color, label=label)
-    a1.set_ylabel("$|N_3|/|N_1|$ at $\\omega_c$")
-    a2.set_ylabel("largest output jump")
-    a2.set_xlabel("$\\alpha$")
-    a1.legend(fontsize=8)
-    return axes
+    return table.plot(ax=ax)
 
 
 def _matching_reset_ratio(lead: float, wc: float, ratio_r: float, ratio_f: float) -> float:

@@ -141,22 +141,26 @@ class Loop:
     OUT = {"e": 0, "v": 1, "u": 2, "y": 3, "w": 4}
 
     def __init__(self, plant, element, pre=None, post=None, parallel=None):
-        if is_linear_part(element) and not is_frd(element):  # before the wrapper does any algebra with it
+        # each part is asked once whether it is measured data (an FRD); the answers are kept for the checks below
+        element_frd = is_linear_part(element) and is_frd(element)
+        if is_linear_part(element) and not element_frd:  # before the wrapper does any algebra with it
             _params.check_finite_part("element", element)
         self.element = as_element(element)
         parts = {"plant": plant, "pre": 1.0 if pre is None else pre, "post": 1.0 if post is None else post,
                  "parallel": 0.0 if parallel is None else parallel}
+        frd = {name: is_frd(part) for name, part in parts.items()}
         #: the parts given as measured data (FRD): the loop answers in the frequency domain only
-        self.measured = tuple(name for name, part in parts.items() if is_frd(part))
+        self.measured = tuple(name for name in parts if frd[name])
         for name, part in parts.items():  # a NaN or inf coefficient, named by its place (before any algebra)
-            if not is_frd(part):
+            if not frd[name]:
                 _params.check_finite_part(name, part)
         for name in self.measured:  # checked, and named after their place in the loop (in every error message)
             w, G = check_frd(parts[name], name)
             parts[name] = control().frd(G, w, name=name)
         self.plant, self.pre, self.post, self.parallel = (parts[k] for k in ("plant", "pre", "post", "parallel"))
         self.linear_element = self.element.linear_part()
-        if self.linear_element is not None and is_frd(self.linear_element):
+        if self.linear_element is not None and (element_frd if self.linear_element is element
+                                                else is_frd(self.linear_element)):
             self.measured += ("element",)
         if self.measured:
             self.k_d, self.nx = 0.0, 0

@@ -192,12 +192,15 @@ class HIGSRunner:
 ALPHAS = (0.0, 0.1, 0.2, 0.4, 0.7, 0.9, 1.0)
 
 
-def HIGS(omega_h: Any = 1.0, k_h: Any = 1.0) -> FractionalHIGS:
+def higs(omega_h: Any = 1.0, k_h: Any = 1.0) -> FractionalHIGS:
     """The integer-order HIGS of eq. ``eq.HIGSSS``: :class:`FractionalHIGS` with ``alpha = 1``.
+
+    ``HIGS`` is an alias of this function (``HIGS(omega_h, k_h)``, the spelling of the paper and of
+    most examples here).
 
     Examples
     --------
-    >>> h = HIGS(omega_h=2.0, k_h=1.0)
+    >>> h = higs(omega_h=2.0, k_h=1.0)
     >>> h.parameters
     {'alpha': 1, 'omega_h': 2.0, 'k_h': 1.0}
     >>> h.regime(1.0)   # at alpha = 1 there is no gain regime
@@ -206,4 +209,7 @@ def HIGS(omega_h: Any = 1.0, k_h: Any = 1.0) -> FractionalHIGS:
     return FractionalHIGS(1, omega_h, k_h)
 
 
-__all__ = ["ALPHAS", "FractionalHIGS", "HIGS", "HIGSRunner"]
+#: the same function as :func:`higs`
+HIGS = higs
+
+__all__ = ["ALPHAS", "FractionalHIGS", "HIGS", "HIGSRunner", "higs"]

@@ -1,11 +1,11 @@
 """The HOSIDF response of an element, a result object in python-control's style.
 
 :func:`frequency_response` (also ``element.frequency_response(omega, n)`` on every element)
-returns a :class:`HosidfResponse`: the element, the harmonics ``n``, the frequencies ``omega``
+returns a :class:`HOSIDFResponse`: the element, the harmonics ``n``, the frequencies ``omega``
 and ``N[i, j] = N_{n_i}(omega_j)`` in the convention of docs/conventions.md, with
-:meth:`~HosidfResponse.plot` (Bode plot of each harmonic), :meth:`~HosidfResponse.to_table`
+:meth:`~HOSIDFResponse.plot` (Bode plot of each harmonic), :meth:`~HOSIDFResponse.to_table`
 (a :class:`~higsym.tables.HarmonicTable`: CSV, JSON, LaTeX, DataFrame) and
-:meth:`~HosidfResponse.to_frd` (a ``control.FrequencyResponseData``).
+:meth:`~HOSIDFResponse.to_frd` (a ``control.FrequencyResponseData``).
 """
 
 from __future__ import annotations
@@ -58,8 +58,8 @@ def bode_axes(title: str, n: Any = 1, ax=None) -> np.ndarray:
 
 
 @dataclass
-class HosidfResponse:
-    """``N[i, j] = N_{n[i]}(omega[j])`` of ``element`` (float64).
+class HOSIDFResponse:
+    """``N[i, j] = N_{n[i]}(omega[j])`` of ``element`` (float64). ``HosidfResponse`` is an alias of this class.
 
     Examples
     --------
@@ -111,8 +111,8 @@ class HosidfResponse:
         return control.frd(self.N[list(self.n).index(k)], self.omega, name=name)
 
 
-def frequency_response(element, omega: Any, n: Any = 1) -> HosidfResponse:
-    """The HOSIDF response ``N_n(omega)`` of any element, as a :class:`HosidfResponse`.
+def frequency_response(element, omega: Any, n: Any = 1) -> HOSIDFResponse:
+    """The HOSIDF response ``N_n(omega)`` of any element, as a :class:`HOSIDFResponse`.
 
     Examples
     --------
@@ -130,7 +130,10 @@ def frequency_response(element, omega: Any, n: Any = 1) -> HosidfResponse:
         raise ValueError("omega must hold at least one frequency (it is empty)")
     ns = np.atleast_1d(_params.check_harmonic(n)).ravel()
     N = element.hosidf_grid(ns, w)
-    return HosidfResponse(element=element, n=ns, omega=w, N=N)
+    return HOSIDFResponse(element=element, n=ns, omega=w, N=N)
 
 
-__all__ = ["HosidfResponse", "bode_axes", "bode_lines", "frequency_response"]
+#: the same class as :class:`HOSIDFResponse`
+HosidfResponse = HOSIDFResponse
+
+__all__ = ["HOSIDFResponse", "HosidfResponse", "bode_axes", "bode_lines", "frequency_response"]

@@ -271,7 +271,7 @@ class LoopResponse:
     into the 2 % band about it for good, ``peak`` (``max|y|``) and ``peak_time``;
     ``tracking_error`` is the reference's last value minus ``final`` (what a loop without
     integral action, or an element stuck in a gain mode, leaves); ``peak_control`` is ``max|u|``.
-    :meth:`figures` collects them with the RMS figures; :meth:`metrics` adds the verdict (NaN
+    :meth:`record_metrics` collects them with the RMS figures; :meth:`metrics` adds the verdict (NaN
     figures where the loop diverges).
 
     ``verdict`` (a :class:`Verdict`, from :func:`judge_record` on ``y`` and ``u``): ``"settled"``,
@@ -383,17 +383,18 @@ class LoopResponse:
         """Whether the record is a step response (constant inputs: :meth:`Loop.sine`'s and driven records are not)."""
         return self.verdict is None or self.verdict.basis in ("constant inputs", "too short")
 
-    def figures(self, window: tuple[float, float] | None = None) -> dict:
-        """The record's numbers, whatever the verdict: the step metrics about the final value (overshoot and
-        undershoot [%], rise and settling time [s], peak and peak time, the final value and the tracking
-        error; NaN for a record that is not a step response, with a period or varying inputs), peak and RMS
-        control, RMS and max error in ``window``.
+    def record_metrics(self, window: tuple[float, float] | None = None) -> dict:
+        """The record's numbers, whatever the verdict (:meth:`metrics` adds the verdict): the step metrics
+        about the final value (overshoot and undershoot [%], rise and settling time [s], peak and peak time,
+        the final value and the tracking error; NaN for a record that is not a step response, with a period
+        or varying inputs), peak and RMS control, RMS and max error in ``window``.
 
         Examples
         --------
         >>> t = np.linspace(0, 1, 11)
         >>> r = LoopResponse(t, np.ones(11), t, t, 1 - t, 1 - t, 0 * t, mode=np.ones(11))
-        >>> r.figures()["max_error"], r.figures()["final_value"], r.figures()["tracking_error"]
+        >>> m = r.record_metrics()
+        >>> m["max_error"], m["final_value"], m["tracking_error"]
         (1.0, 1.0, 0.0)
         """
         sel = slice(None) if window is None else (self.t >= window[0]) & (self.t <= window[1])
@@ -409,6 +410,18 @@ class LoopResponse:
             return {**step, "peak_control": self.peak_control, "rms_control": rms(self.u, self.t),
                     "rms_error": rms(err, te), "max_error": float(np.max(np.abs(err)))}
 
+    def figures(self, window: tuple[float, float] | None = None) -> dict:
+        """An alias of :meth:`record_metrics` (the same dict).
+
+        Examples
+        --------
+        >>> t = np.linspace(0, 1, 11)
+        >>> r = LoopResponse(t, np.ones(11), t, t, 1 - t, 1 - t, 0 * t, mode=np.ones(11))
+        >>> r.figures() == r.record_metrics()
+        True
+        """
+        return self.record_metrics(window)
+
     def refined_figures(self) -> dict:
         """The figures the step halving compares (:meth:`Loop.step`): peak and RMS control, RMS and max error,
         and, where the final value is the loop's (``steady_state`` known, or the record settled),
@@ -423,12 +436,12 @@ class LoopResponse:
         >>> sorted(LoopResponse(t, np.ones(11), t, t, 1 - t, 1 - t, 0 * t, mode=np.ones(11)).refined_figures())[:2]
         ['max_error', 'overshoot_pct']
         """
-        f = self.figures()
+        f = self.record_metrics()
         trusted = self.steady_state is not None or self.verdict is None or self.verdict.settled
         return {k: f[k] for k in REFINED if trusted or k not in STEP_FIGURES}
 
     def metrics(self, window: tuple[float, float] | None = None) -> dict:
-        """:meth:`figures` with the verdict: ``"verdict"`` (the state), ``"verdict_rate_per_s"`` (the
+        """:meth:`record_metrics` with the verdict: ``"verdict"`` (the state), ``"verdict_rate_per_s"`` (the
         envelope's growth rate) and ``"verdict_note"`` (its detail); every figure NaN when the loop
         diverges (they are not results then); kept for every other state (``"too short to judge"``
         and ``"still moving"``: the record's numbers, not the loop's steady ones).
@@ -443,7 +456,7 @@ class LoopResponse:
         >>> m["verdict"], round(m["verdict_rate_per_s"], 2), m["overshoot_pct"]
         ('diverging', 0.5, nan)
         """
-        out = self.figures(window)
+        out = self.record_metrics(window)
         v = self.verdict
         if v is not None and v.diverging:
             out = dict.fromkeys(out, math.nan)

@@ -95,8 +95,10 @@ class ClosedLoopHOSIDF:
     ``omega[j]``, normalized as ``(b_n + 1j*a_n)/amplitude`` (docs/conventions.md), likewise ``y``
     and ``u`` (the control effort).
 
-    For ``source="r"`` these are ``S_n`` (:attr:`S`), ``T_n`` (:attr:`T`) and ``CS_n``
-    (:attr:`CS`); for ``source="d"``, ``y`` is the process sensitivity ``PS_n`` (:attr:`PS`).
+    For ``source="r"`` these are ``S_n``, ``T_n`` and ``CS_n``; for ``source="d"``, ``y`` is the
+    process sensitivity ``PS_n``. ``e``, ``y``, ``u`` (the loop's signals, for either source) are the
+    stored values; :attr:`S`, :attr:`T`, :attr:`CS` (``source="r"``) and :attr:`PS` (``source="d"``)
+    are read-only aliases of them under the paper's names (the same arrays, refused for the other source).
     ``*_df`` hold the prediction from the open-loop HOSIDFs
     (:func:`describing_function_prediction`; its first harmonic is ``S_DF = 1/(1 + L_DF)``).
     Frequencies where no orbit was found are NaN, their reasons (with a diagnosis) in ``failures``.
@@ -155,18 +157,22 @@ class ClosedLoopHOSIDF:
 
     @property
     def S(self) -> np.ndarray:
+        """``S_n``, the sensitivity: :attr:`e` itself (source ``"r"`` only)."""
         return self._named("S", "r")
 
     @property
     def T(self) -> np.ndarray:
+        """``T_n``, the complementary sensitivity: :attr:`y` itself (source ``"r"`` only)."""
         return self._named("T", "r")
 
     @property
     def CS(self) -> np.ndarray:
+        """``CS_n``, the control sensitivity: :attr:`u` itself (source ``"r"`` only)."""
         return self._named("CS", "r")
 
     @property
     def PS(self) -> np.ndarray:
+        """``PS_n``, the process sensitivity: :attr:`y` itself (source ``"d"`` only)."""
         return self._named("PS", "d")
 
     @property
