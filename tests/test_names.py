@@ -58,7 +58,8 @@ def test_higs_and_its_alias_HIGS_are_one_function_giving_the_fractional_higs_at_
     assert HIGS is higs and higsym.HIGS is higs and higsym.higs is higs
     for h in (higs(2.0, 3.0), HIGS(2.0, 3.0), HIGS(omega_h=2.0, k_h=3.0)):
         assert type(h) is FractionalHIGS and h == FractionalHIGS(1, 2.0, 3.0)
-        assert hash(h) == hash(FractionalHIGS(1, 2.0, 3.0)) and repr(h) == "FractionalHIGS(alpha=1, omega_h=2.0, k_h=3.0)"
+        assert hash(h) == hash(FractionalHIGS(1, 2.0, 3.0))
+        assert repr(h) == "FractionalHIGS(alpha=1, omega_h=2.0, k_h=3.0)"
     assert higs() == FractionalHIGS(1, 1.0, 1.0)
     with pytest.raises(ValueError, match="omega_h"):
         higs(-1.0)

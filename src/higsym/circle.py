@@ -43,6 +43,19 @@ def measured_samples(loop: Any, omega: float, samples) -> tuple[int, bool, float
     frequency every measured part covers. ``samples=None`` takes the largest multiple of 4 up to
     :data:`DEFAULT_SAMPLES` with ``samples/2*omega <= top`` (``chosen`` True); a given ``samples`` is
     checked against ``top``, and either is refused below 64 with the options that answer.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> from higsym.loop import Loop
+    >>> s, w = ct.tf("s"), np.logspace(-1, 3, 400)
+    >>> loop = Loop(ct.frd((1 / (s * (s + 1)))(1j * w), w), HIGS(1, 2), pre=2.0)
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", HarmonicsNotCovered)  # 2000 < 2048: the data end at 1000 rad/s
+    ...     measured_samples(loop, 1.0, None)
+    (2000, True, 1000.0)
     """
     tops = [float(np.asarray(getattr(loop, k).omega, dtype=float)[-1]) for k in loop.measured if k != "element"]
     if "element" in loop.measured:
@@ -467,7 +480,13 @@ BETWEEN = 8
 
 
 def relative_bound(value: np.ndarray, error: np.ndarray) -> np.ndarray:
-    """``error/|value|``, 0 where there is no error (a part that is 0, e.g. no parallel branch)."""
+    """``error/|value|``, 0 where there is no error (a part that is 0, e.g. no parallel branch).
+
+    Examples
+    --------
+    >>> relative_bound(np.array([2.0, 0.0]), np.array([0.1, 0.0])).tolist()
+    [0.05, 0.0]
+    """
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(error > 0, error / np.abs(value), 0.0)
 
@@ -500,6 +519,18 @@ def seen_with_error(loop: Any, w: np.ndarray, sector=None) -> tuple[np.ndarray, 
     the data do not resolve it) is carried through ``G = pre*P*post/(1 + pre*P*parallel)`` (and the
     sector's ``parallel`` closed around it, its ``after`` behind it, both models) exactly: products
     by ``prod(1 + r) - 1``, the feedbacks by :func:`_feedback_error`. The bound is absolute, on ``|G|``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from higsym import HIGS
+    >>> from higsym.loop import Loop
+    >>> s, w = ct.tf("s"), np.logspace(-1, 3, 400)
+    >>> loop = Loop(ct.frd((1 / (s * (s + 1)))(1j * w), w), HIGS(1, 2), pre=2.0)
+    >>> G, bound = seen_with_error(loop, np.array([2.0]))
+    >>> exact = 2 / (2j * (2j + 1))                 # pre*P at 2 rad/s, the model the data sample
+    >>> bool(abs(G[0] - exact) <= bound[0] < 1e-4)
+    True
     """
     s = 1j * w
     values, rel = {}, {}
@@ -586,5 +617,6 @@ def _measured_circle_criterion(loop: Any, sector, omega, stable) -> CircleCriter
 
 
 
+# harmonics_bound and uncovered_share are the measured loop's notes (Loop.closed_loop_hosidf), not an API of their own
 __all__ = ["CircleCriterion", "circle_criterion", "HarmonicsNotCovered", "measured_samples", "seen_with_error",
-           "relative_bound", "harmonics_bound", "uncovered_share", "BETWEEN", "DEFAULT_SAMPLES"]
+           "relative_bound", "BETWEEN", "DEFAULT_SAMPLES"]

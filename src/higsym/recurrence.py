@@ -27,7 +27,15 @@ def discretize(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.n
 
     The matrix exponential is kept for the 32 matrices and steps used last (a step study, both
     variants and every element in the same linear parts ask for it again); each call returns views
-    of a fresh copy, laid out as without the cache."""
+    of a fresh copy, laid out as without the cache.
+
+    Examples
+    --------
+    >>> Phi, Gamma, Lam = discretize(np.array([[-1.0]]), np.array([[1.0]]), 0.5)
+    >>> # x' = -x + u: Phi = exp(-h), Gamma = 1 - exp(-h), Lambda = h - (1 - exp(-h)) for the ramp's slope
+    >>> bool(np.allclose([Phi[0, 0], Gamma[0, 0], Lam[0, 0]], [np.exp(-0.5), 1 - np.exp(-0.5), np.exp(-0.5) - 0.5]))
+    True
+    """
     n, m = A.shape[0], B.shape[1]
     key = (A.shape, B.shape, A.tobytes(), B.tobytes(), float(h))
     E = DISCRETIZED.get(key)
@@ -51,7 +59,14 @@ ROWS = 1024
 def rows_matmul(a: np.ndarray, B: np.ndarray) -> np.ndarray:
     """``a @ B`` for a long, narrow ``a``, in blocks of :data:`ROWS` rows: the same numbers as one product (each
     row's sums are BLAS's either way), without the threads BLAS starts for the whole array, which on this
-    kind of product spin for 5-10 times the arithmetic's CPU time."""
+    kind of product spin for 5-10 times the arithmetic's CPU time.
+
+    Examples
+    --------
+    >>> a = np.arange(6.0).reshape(3, 2)
+    >>> bool(np.array_equal(rows_matmul(a, np.array([[1.0], [2.0]])), a @ np.array([[1.0], [2.0]])))
+    True
+    """
     out = np.empty((a.shape[0], B.shape[1]))
     for i in range(0, a.shape[0], ROWS):
         np.matmul(a[i:i + ROWS], B, out=out[i:i + ROWS])
@@ -102,4 +117,5 @@ def linear_states(Phi: np.ndarray, x0: np.ndarray, U: np.ndarray, compiled: bool
 
 
 
-__all__ = ["discretize", "rows_matmul", "advance_python", "linear_states", "COMPILED", "ROWS", "DISCRETIZED"]
+# advance_python and advance_compiled are the step Loop.simulate runs, not an API of their own
+__all__ = ["discretize", "rows_matmul", "linear_states", "COMPILED", "ROWS", "DISCRETIZED"]
