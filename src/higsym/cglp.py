@@ -688,8 +688,10 @@ def pid_comparison(names=None, t_end: float = 0.05, step: float = 2e-6, frequenc
     Per loop: overshoot [%], settling time [s] (2 % band), peak control and peak control rate (the
     largest ``|du/dt|`` away from jumps) and the largest jump of ``u`` after ``t = 0`` (a reset
     element's output through a lead with direct feedthrough) from :meth:`higsym.loop.Loop.step`
-    (the step halved from ``step`` until the figures change by less than ``tol``: ``converged``
-    and the final step reported), then ``|S_1|`` and ``sigma_2`` at ``frequencies`` (default
+    (the step halved from ``step``, up to six times, until the figures change by less than ``tol``:
+    ``converged`` and the final step reported; a control signal that jumps inside a step, a reset's jump
+    through the lead's direct feedthrough, has its RMS from the samples only to first order in the step,
+    so it takes more halvings than the state's second order would), then ``|S_1|`` and ``sigma_2`` at ``frequencies`` (default
     ``omega_c*(1/3, 1, 3)``) from the exact periodic orbits (:meth:`higsym.loop.Loop.closed_loop_hosidf`,
     ``samples`` per period, harmonics up to ``samples/4``); ``frequencies=()`` skips them.
 
@@ -707,7 +709,8 @@ def pid_comparison(names=None, t_end: float = 0.05, step: float = 2e-6, frequenc
     rows = []
     for n in names:
         loop, what = loops[n]
-        r = loop.step(t_end, step=step, tol=tol, steady_state=1.0)  # the PID loop's integral action: y -> r
+        # the PID loop's integral action sets the steady state y = r; six halvings for the RMS of a jumping u
+        r = loop.step(t_end, step=step, tol=tol, steady_state=1.0, refinements=6)
         rate, jump = _control_rate(r.t, r.u)
         ref = r.step_refinement
         row = {"loop": n, "overshoot_pct": r.overshoot, "settling_time_s": r.settling_time,
