@@ -81,7 +81,7 @@ def loop_timing() -> list[str]:
 
 
 def pd_study() -> list[str]:
-    from higsym.closedloop import pd_pole_study
+    from higsym.paper.closedloop import pd_pole_study
 
     lines = []
     for variant in ("paper", "projection"):
@@ -101,11 +101,11 @@ def fused_loop() -> list[str]:
     os.environ["HIGSYM_CACHE_DIR"] = tempfile.mkdtemp(prefix="higsym-bench-")  # cold: nothing from a cache
     from run import calibration
 
-    from higsym import reproduce
-    from higsym.closedloop import PIDParameters
     from higsym.composite import CompositeRunner
     from higsym.loop import pid_loop
     from higsym.model import ALPHAS
+    from higsym.paper import reproduce
+    from higsym.paper.closedloop import PIDParameters
 
     unit = calibration()
     lines = [f"calibration (numpy sin+cos of 1e6 values): {unit * 1e3:.1f} ms",

@@ -87,7 +87,8 @@ def tasks(unit: float) -> list[str]:
     import tempfile
 
     os.environ["HIGSYM_CACHE_DIR"] = tempfile.mkdtemp(prefix="higsym-bench-")  # cold: nothing from a cache
-    from higsym import reproduce, verification
+    from higsym import verification
+    from higsym.paper import reproduce
     from higsym.reset import GFORE, ResetRunner
 
     run_loop = ResetRunner.run_loop

@@ -204,7 +204,7 @@ def bench_gl_order() -> tuple[str, str]:
 
 def bench_closedloop() -> list[tuple[str, str]]:
     """All seven step responses at the converged step, and the step-halving study."""
-    from higsym.closedloop import ALPHAS, DEFAULT_STEP, convergence_study, step_response
+    from higsym.paper.closedloop import ALPHAS, DEFAULT_STEP, convergence_study, step_response
 
     t0 = time.perf_counter()
     rs = [step_response(a) for a in ALPHAS]

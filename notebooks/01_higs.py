@@ -22,7 +22,8 @@
 import numpy as np
 import sympy as sp
 
-from higsym import HIGS, plots
+from higsym import HIGS
+from higsym.paper import plots
 from higsym.symbolic import harmonics as sh
 from higsym.symbolic.symbols import gamma, k_h, omega, omega_h
 

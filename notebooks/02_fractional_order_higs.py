@@ -21,7 +21,8 @@ import mpmath
 import sympy as sp
 from IPython.display import Math, display
 
-from higsym import FractionalHIGS, plots
+from higsym import FractionalHIGS
+from higsym.paper import plots
 from higsym.symbolic import harmonics as sh
 from higsym.symbolic import model, switching
 

@@ -21,8 +21,9 @@ import numpy as np
 import sympy as sp
 from IPython.display import Math, display
 
-from higsym import GeneralizedHIGS, ParallelHIGS, cutoff_omega_h, plots, simulated_harmonics
+from higsym import GeneralizedHIGS, ParallelHIGS, cutoff_omega_h, simulated_harmonics
 from higsym.architectures import alpha_for_phase, beta_for_phase, third_harmonic_curves
+from higsym.paper import plots
 from higsym.symbolic import architectures as sa
 
 # %% [markdown]

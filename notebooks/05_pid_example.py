@@ -21,8 +21,8 @@
 # %%
 import numpy as np
 
-from higsym import plots
-from higsym.closedloop import ALPHAS, linear_reference, step_response
+from higsym.paper import plots
+from higsym.paper.closedloop import ALPHAS, linear_reference, step_response
 
 responses = [step_response(a, variant=v) for v in ("paper", "projection") for a in ALPHAS]
 

@@ -20,7 +20,8 @@
 import tempfile
 from pathlib import Path
 
-from higsym import FractionalHIGS, GeneralizedHIGS, plots
+from higsym import FractionalHIGS, GeneralizedHIGS
+from higsym.paper import plots
 from higsym.tables import harmonic_table
 
 # %%

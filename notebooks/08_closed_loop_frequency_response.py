@@ -67,7 +67,7 @@ print("largest |Floquet multipliers|:", np.round(np.abs(mu[:4]), 5))
 # %%
 w = np.logspace(np.log10(80.0), 4, 16)
 results = {a: pid_loop(a).closed_loop_hosidf(w, n_max=101, progress=False) for a in (1.0, 0.68, 0.3)}
-from higsym.plots import fig_closed_loop_sensitivity  # noqa: E402
+from higsym.paper.plots import fig_closed_loop_sensitivity  # noqa: E402
 
 fig_closed_loop_sensitivity(results);
 

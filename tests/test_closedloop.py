@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from higsym import FractionalHIGS
-from higsym.closedloop import ALPHAS, DEFAULT_STEP, convergence_study, linear_reference, step_response
+from higsym.paper.closedloop import ALPHAS, DEFAULT_STEP, convergence_study, linear_reference, step_response
 from higsym.timedomain.stepper import Stepper
 
 

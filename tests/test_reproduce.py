@@ -7,8 +7,8 @@ import os
 import numpy as np
 import pytest
 
-from higsym import plots
 from higsym.cli import main
+from higsym.paper import plots
 
 
 @pytest.fixture(autouse=True)
@@ -122,8 +122,8 @@ FAST = dict(notebooks=False, verification=False, pd_poles=(None,), closed_loop_f
 def test_an_interrupted_run_is_recognised_finished_with_resume_and_user_files_are_kept(out, tmp_path, monkeypatch):
     import os
 
-    from higsym import reproduce
     from higsym._io import TEMP_MARK, atomic_write
+    from higsym.paper import reproduce
 
     target = tmp_path / "run"
 
@@ -174,7 +174,7 @@ def test_an_interrupted_run_is_recognised_finished_with_resume_and_user_files_ar
 
 
 def test_reproduce_refuses_before_any_work(tmp_path):
-    from higsym import reproduce
+    from higsym.paper import reproduce
 
     with pytest.raises(ValueError, match="closed_loop_frequencies 100000000 .* budget of 200 .* force=True"):
         reproduce.main(tmp_path / "x", closed_loop_frequencies=10**8)
@@ -184,8 +184,8 @@ def test_reproduce_refuses_before_any_work(tmp_path):
 
 
 def test_the_pid_rows_hand_fig_vary_alpha_the_responses_it_would_simulate():
-    from higsym.closedloop import converged_response, step_response
-    from higsym.reproduce import _pid_row_task
+    from higsym.paper.closedloop import converged_response, step_response
+    from higsym.paper.reproduce import _pid_row_task
 
     for variant in ("paper", "projection"):
         row, first = _pid_row_task(0.7, variant, None, t_end=0.004)
@@ -210,7 +210,7 @@ def test_the_gate_point_by_point_merges_into_the_whole_report():
 def test_the_scheduler_runs_by_priority_and_at_most_slots_at_once():
     from concurrent.futures import ThreadPoolExecutor
 
-    from higsym.reproduce import _Scheduler
+    from higsym.paper.reproduce import _Scheduler
 
     started = []
     gate = __import__("threading").Event()
@@ -265,7 +265,7 @@ signal.signal(signal.SIGINT, signal.default_int_handler)
 
 import matplotlib.pyplot as plt
 
-from higsym import reproduce
+from higsym.paper import reproduce
 from higsym._io import atomic_write
 
 
@@ -406,7 +406,7 @@ def test_stopping_a_run_ends_its_workers_and_their_processes_and_nothing_else(tm
     import time
     from concurrent.futures import ProcessPoolExecutor
 
-    from higsym.reproduce import _one_blas_thread, _stop_processes
+    from higsym.paper.reproduce import _one_blas_thread, _stop_processes
 
     mine = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])  # the caller's own process
     pool = ProcessPoolExecutor(1, initializer=_one_blas_thread)
@@ -440,7 +440,7 @@ def test_stopping_a_run_during_a_notebook_ends_its_kernel_and_removes_the_connec
     import time
     from concurrent.futures import ProcessPoolExecutor
 
-    from higsym.reproduce import _execute_notebook, _one_blas_thread, _stop_processes
+    from higsym.paper.reproduce import _execute_notebook, _one_blas_thread, _stop_processes
 
     notebook = tmp_path / "01_slow.py"
     notebook.write_text(f"# %%\nopen({str(tmp_path / 'running')!r}, 'w').close()\nimport time\ntime.sleep(120)\n")

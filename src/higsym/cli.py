@@ -231,8 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_reproduce(ns) -> int:
-    from .reproduce import check_request, parse_pd_poles
-    from .reproduce import main as reproduce
+    from .paper.reproduce import check_request, parse_pd_poles
+    from .paper.reproduce import main as reproduce
 
     pd_poles = parse_pd_poles(ns.pd_poles)
     check_request(pd_poles, ns.closed_loop_frequencies, ns.force, flags=True)  # reproduce's own, in the options' words
