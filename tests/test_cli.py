@@ -141,7 +141,7 @@ def test_reproduce_refuses_a_file_or_a_foreign_folder(tmp_path):
 def test_reproduce_clears_what_an_earlier_run_wrote(tmp_path):
     import json
 
-    from higsym.paper.reproduce import _prepare
+    from higsym.paper._folder import prepare as _prepare
 
     out = tmp_path / "out"
     out.mkdir()

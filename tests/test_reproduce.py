@@ -143,10 +143,10 @@ def test_an_interrupted_run_is_recognised_finished_with_resume_and_user_files_ar
         return light(fig, folder, step, stem)
 
     # the results come from the cache the fixture's run filled: this test is about the folder
-    monkeypatch.setattr(reproduce, "_save_figure", interrupted)
+    monkeypatch.setattr(reproduce, "save_figure", interrupted)
     with pytest.raises(KeyboardInterrupt):
         reproduce.main(target, **FAST)
-    monkeypatch.setattr(reproduce, "_save_figure", light)
+    monkeypatch.setattr(reproduce, "save_figure", light)
     manifest = json.loads((target / "manifest.json").read_text())
     listed = {n for e in manifest["steps"].values() for n in e["files"]}
     present = {p.name for p in target.iterdir()} - {"manifest.json"}
@@ -210,7 +210,7 @@ def test_the_gate_point_by_point_merges_into_the_whole_report():
 def test_the_scheduler_runs_by_priority_and_at_most_slots_at_once():
     from concurrent.futures import ThreadPoolExecutor
 
-    from higsym.paper.reproduce import _Scheduler
+    from higsym.paper._workers import Scheduler as _Scheduler
 
     started = []
     gate = __import__("threading").Event()
@@ -276,7 +276,7 @@ def light(fig, folder, step, stem):  # each figure's files through the folder, w
     return [f"{stem}.png", f"{stem}.pdf"]
 
 
-reproduce._save_figure = light
+reproduce.save_figure = light
 from higsym.cli import main  # noqa: E402
 
 sys.argv[0] = "higsym"
@@ -406,7 +406,8 @@ def test_stopping_a_run_ends_its_workers_and_their_processes_and_nothing_else(tm
     import time
     from concurrent.futures import ProcessPoolExecutor
 
-    from higsym.paper.reproduce import _one_blas_thread, _stop_processes
+    from higsym.paper._workers import one_blas_thread as _one_blas_thread
+    from higsym.paper._workers import stop_processes as _stop_processes
 
     mine = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])  # the caller's own process
     pool = ProcessPoolExecutor(1, initializer=_one_blas_thread)
@@ -440,7 +441,9 @@ def test_stopping_a_run_during_a_notebook_ends_its_kernel_and_removes_the_connec
     import time
     from concurrent.futures import ProcessPoolExecutor
 
-    from higsym.paper.reproduce import _execute_notebook, _one_blas_thread, _stop_processes
+    from higsym.paper._notebooks import execute_notebook as _execute_notebook
+    from higsym.paper._workers import one_blas_thread as _one_blas_thread
+    from higsym.paper._workers import stop_processes as _stop_processes
 
     notebook = tmp_path / "01_slow.py"
     notebook.write_text(f"# %%\nopen({str(tmp_path / 'running')!r}, 'w').close()\nimport time\ntime.sleep(120)\n")
