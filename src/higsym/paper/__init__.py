@@ -1,8 +1,8 @@
 """The paper's own material: its PID example, its figures and ``higsym reproduce``, which regenerates its results.
 
-The library (every other module of :mod:`higsym` but the command line, :mod:`higsym.cli`, and the old paths
-of these modules) never imports
-this package (an import-linter contract, docs/architecture.md); it imports the library.
+The library (every module of :mod:`higsym` but the command line, :mod:`higsym.cli`, and the old paths
+of these modules) never imports this package (an import-linter contract, docs/architecture.md); it
+imports the library.
 
 * :mod:`higsym.paper.closedloop`: the PID example of Section IV (the paper's parameters, the step-response
   metrics, the reference checks), on the library's :func:`higsym.loop.pid_loop`;
