@@ -50,7 +50,7 @@ class SignalsKept:
 
     nbclient adds its own handlers to its event loop while a notebook runs and, on removing them,
     leaves SIGINT at Python's default handler (raise KeyboardInterrupt), whatever it was before: a
-    worker's ``SIG_IGN`` (:func:`worker_signals`) would be lost after its first notebook.
+    worker's ``SIG_IGN`` (:func:`higsym.paper._workers.worker_signals`) would be lost after its first notebook.
     """
 
     def __enter__(self):
@@ -72,7 +72,7 @@ def execute_notebook(path: str, timeout: int = 600, keep_kernel: bool = False) -
     names, figures and warning registries cleared, imported modules kept): the kernel's start-up
     and the imports of numpy, matplotlib and higsym are paid once per process instead of once per
     notebook. Each notebook's execution counts still start at 1. Runs in a worker process of
-    :func:`main` (which keeps a kernel in each worker; CI's documentation build executes every
+    :func:`higsym.paper.reproduce.main` (which keeps a kernel in each worker; CI's documentation build executes every
     notebook in a fresh kernel of its own), or in this one for :func:`execute_notebooks`.
     """
     import jupytext
@@ -126,7 +126,8 @@ def execute_notebooks(outdir: Path, source: Path = NOTEBOOKS, timeout: int = 600
 
     Only numbered scripts (``01_*.py`` and so on) are notebooks; ``progress`` gets a line per
     notebook; ``target(name)``, when given, returns the path to write ``name`` to. Returns the names
-    written. (:func:`main` runs the notebooks the same way, two at a time in its worker processes.)
+    written. (:func:`higsym.paper.reproduce.main` runs the notebooks the same way, two at a time in its
+    worker processes.)
 
     Examples
     --------

@@ -221,8 +221,8 @@ def wait_gone(processes: dict[int, int], timeout: float) -> None:
 def stop_processes(pool, grace: float = STOP_GRACE_S) -> None:
     """Stop the pool's workers and every process below them (the notebooks' kernels and what they started).
 
-    Only those: a program that calls :func:`main` may have processes of its own. The tree is frozen
-    first (SIGSTOP, read again until nothing new appears), so that no process starts another meanwhile.
+    Only those: a program that calls :func:`higsym.paper.reproduce.main` may have processes of its own. The
+    tree is frozen first (SIGSTOP, read again until nothing new appears), so that no process starts another meanwhile.
     The workers then get SIGKILL: they hold nothing to save (every result goes to this process, which
     writes every file), and SIGTERM would not end one at once (nbclient handles SIGTERM while a
     notebook runs; a Python handler runs only when the main thread next runs Python, not inside a
@@ -282,8 +282,8 @@ class SignalsDeferred:
 
 
 def shut_down(sched: "Scheduler", pool, blas, stop: bool) -> None:
-    """The end of :func:`main`: the scheduler closed and, with ``stop`` (an interrupt or an error), every
-    process it started stopped (:func:`stop_processes`), with further signals deferred meanwhile.
+    """The end of :func:`higsym.paper.reproduce.main`: the scheduler closed and, with ``stop`` (an interrupt or
+    an error), every process it started stopped (:func:`stop_processes`), with further signals deferred meanwhile.
 
     A signal that lands before the deferral is in place interrupts this once: it starts again with ``stop``
     (each part may run twice), so that no worker outlives the run however many signals arrive. After a
