@@ -691,9 +691,10 @@ def pid_comparison(names=None, t_end: float = 0.05, step: float = 2e-6, frequenc
     (the step halved from ``step``, up to six times, until the figures change by less than ``tol``:
     ``converged`` and the final step reported; a control signal that jumps inside a step, a reset's jump
     through the lead's direct feedthrough, has its RMS from the samples only to first order in the step,
-    so it takes more halvings than the state's second order would), then ``|S_1|`` and ``sigma_2`` at ``frequencies`` (default
-    ``omega_c*(1/3, 1, 3)``) from the exact periodic orbits (:meth:`higsym.loop.Loop.closed_loop_hosidf`,
-    ``samples`` per period, harmonics up to ``samples/4``); ``frequencies=()`` skips them.
+    so it takes more halvings than the state's second order would), then ``|S_1|`` and ``sigma_2`` at
+    ``frequencies`` (default ``omega_c*(1/3, 1, 3)``) from the exact periodic orbits
+    (:meth:`higsym.loop.Loop.closed_loop_hosidf`, ``samples`` per period, harmonics up to ``samples/4``);
+    ``frequencies=()`` skips them.
 
     Examples
     --------
