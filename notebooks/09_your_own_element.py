@@ -131,14 +131,17 @@ ax.legend(fontsize=8);
 # step, so the two agree to about `1e-4` of `|S_1|` here, not to the `1e-8` of the HIGS loops
 # (whose output is continuous). Below about 1.5 rad/s this loop's error grazes zero after each
 # reset and is reset again (several resets per half period): the solver then reports no orbit.
+# The finite-difference Jacobian costs one periodic steady state per harmonic, so Newton needs
+# about 3 CPU-s a frequency here, the default budget for the search: an element of your own
+# without an exact Jacobian gets a larger `budget` (CPU seconds of Newton at one frequency).
 
 # %%
-orbit = loops["Clegg"].periodic_orbit(3.0, samples=512)
+orbit = loops["Clegg"].periodic_orbit(3.0, samples=512, budget=30.0)
 print("orbit residual", f"{orbit.residual:.1e}", "after", orbit.iterations, "Newton steps from", orbit.start)
 check = verify_orbit(orbit, n_max=5, steps_per_period=(1024, 2048, 4096))
 print("orbit against simulations (relative to |S_1|):", np.array2string(check.extrapolated, precision=2))
 assert check.extrapolated[0] < 2e-4
-cl = loops["Clegg"].closed_loop_hosidf(np.logspace(0.3, 1.3, 6), n_max=5, samples=256, progress=False)
+cl = loops["Clegg"].closed_loop_hosidf(np.logspace(0.3, 1.3, 6), n_max=5, samples=256, progress=False, budget=30.0)
 print("|S_DF - S_1|/|S_1|:", np.array2string(cl.df_error, precision=2))
 cl.plot(n=(1, 3, 5));
 
