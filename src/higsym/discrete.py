@@ -71,7 +71,7 @@ from .frd import is_frd
 from .linear import control, is_number
 from .loop import LoopResponse, check_record_size, judge_record, pid_loop, warn_if_diverging
 from .timedomain.filters import StreamingLowPass
-from .timedomain.memory import MEMORIES, CompressedMemory, make_memory
+from .timedomain.memory import MEMORIES, MemoryHolder, make_memory
 
 MODES = (2, 3)
 INTEGRATIONS = ("trapezoidal", "euler")
@@ -477,7 +477,7 @@ class _FilteredRunner:
         return joined_periodic_past((self.core, self.filter), records)
 
 
-class DiscreteRunner:
+class DiscreteRunner(MemoryHolder):
     """:class:`DiscreteHIGS` sample by sample (its :meth:`~DiscreteHIGS.runner`).
 
     Examples
@@ -555,16 +555,6 @@ class DiscreteRunner:
         if self.memory is not None:
             self.J = float(v[2])
             self.memory.load_state(v[3:])
-
-    def copy(self) -> "DiscreteRunner":
-        """An independent runner in the same state."""
-        new = copy.copy(self)
-        new.memory = self.memory.copy() if self.memory is not None else None
-        return new
-
-    def memories(self) -> tuple:
-        """The compressed fractional memory (none for ``alpha = 1`` or a full memory)."""
-        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
 
     def set_periodic_past(self, records: list) -> list:
         """The memory set to its input's infinite periodic past, the memory term ``J`` moved with it."""

@@ -9,13 +9,11 @@
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 
 from .._params import check_causal, check_fraction, check_positive_scalar
 from . import blocks
-from .memory import CompressedMemory, FullMemory, make_memory
+from .memory import FullMemory, MemoryHolder, make_memory
 from .operators import fft_convolve, hat_weights, product_weights
 
 
@@ -46,7 +44,7 @@ def fractional_low_pass(x, h: float, order: float, omega_r: float) -> np.ndarray
 
 
 
-class StreamingLowPass:
+class StreamingLowPass(MemoryHolder):
     """``(1 + s/omega_r)**-order`` applied one sample at a time (the signal at rest before ``t0``).
 
     ``0 < order < 1``: a fractional memory (:mod:`higsym.timedomain.memory`, ``memory="full"``
@@ -125,16 +123,6 @@ class StreamingLowPass:
                              f"{self.order}); got shape {v.shape}")
         if size:
             self.y, self.x = float(v[0]), float(v[1])
-
-    def copy(self) -> "StreamingLowPass":
-        """An independent filter in the same state."""
-        new = copy.copy(self)
-        new.memory = self.memory.copy() if self.memory is not None else None
-        return new
-
-    def memories(self) -> tuple:
-        """The fractional memory whose states are :meth:`state_vector` (none for order 0 or 1)."""
-        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
 
     def set_periodic_past(self, records: list) -> list:
         """The memory set to the infinite periodic past of its input (``records[0]``, as

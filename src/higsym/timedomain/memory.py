@@ -435,4 +435,36 @@ def make_memory(kind: str, nu: float, decay: float, h: float, steps: int, scale:
     return MEMORIES[check_choice("memory", kind, MEMORIES)](nu, decay, h, steps, scale, **options)
 
 
-__all__ = ["FullMemory", "CompressedMemory", "MEMORIES", "exponential_sum", "make_memory", "periodic_steady_state"]
+class MemoryHolder:
+    """A runner or filter whose fractional memory, if any, is its ``memory`` attribute: the part of the explicit
+    runner state (:class:`~higsym.element.Runner`) every such holder shares.
+
+    :meth:`copy` is an independent holder in the same state (the memory copied, the rest shallow);
+    :meth:`memories` the compressed memory whose states end the holder's ``state_vector()``.
+
+    Examples
+    --------
+    >>> class Holder(MemoryHolder):
+    ...     def __init__(self, memory):
+    ...         self.memory = memory
+    >>> h = Holder(make_memory("compressed", 0.5, 0.0, 1e-2, 100))
+    >>> c = h.copy()
+    >>> c.memory is not h.memory, h.memories() == (h.memory,), Holder(None).copy().memories()
+    (True, True, ())
+    """
+
+    memory: FullMemory | CompressedMemory | None
+
+    def copy(self):
+        """An independent holder in the same state (its memory copied)."""
+        new = copy.copy(self)
+        new.memory = self.memory.copy() if self.memory is not None else None
+        return new
+
+    def memories(self) -> tuple:
+        """The compressed fractional memory whose states end ``state_vector()`` (none without one)."""
+        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
+
+
+__all__ = ["FullMemory", "CompressedMemory", "MemoryHolder", "MEMORIES", "exponential_sum", "make_memory",
+           "periodic_steady_state"]

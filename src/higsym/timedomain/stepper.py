@@ -13,7 +13,6 @@ advances the state across each interval with the same mode logic,
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
@@ -39,12 +38,12 @@ from .events import (
     initial_output,
     terms_at_end,
 )
-from .memory import MEMORIES, CompressedMemory, FullMemory, make_memory
+from .memory import MEMORIES, CompressedMemory, FullMemory, MemoryHolder, make_memory
 from .operators import reciprocal_gamma
 from .simulator import REL_TOL_E, REL_TOL_R, REL_TOL_U, non_finite_error
 
 
-class Stepper:
+class Stepper(MemoryHolder):
     """The fractional-order HIGS ``element`` advanced one sample of its input at a time.
 
     Parameters
@@ -236,17 +235,12 @@ class Stepper:
 
     def copy(self) -> "Stepper":
         """An independent stepper in the same state (memory, counters and events its own)."""
-        new = copy.copy(self)
-        new.memory = self.memory.copy() if self.memory is not None else None
+        new = super().copy()
         new._own_copies()
         return new
 
     def _own_copies(self) -> None:
         self.events = list(self.events)
-
-    def memories(self) -> tuple:
-        """The fractional memory whose states end :meth:`state_vector` (none for ``alpha`` 0 or 1)."""
-        return (self.memory,) if isinstance(self.memory, CompressedMemory) else ()
 
     def set_periodic_past(self, records: list) -> list:
         """The memory set to the infinite periodic past of its input
