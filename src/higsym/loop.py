@@ -739,7 +739,8 @@ class Loop:
         fine, hf, change, converged = halve_until_converged(run, h, LoopResponse.refined_figures, tol, refinements)
         fine.step_refinement = {"step": hf, "compared_with_step": 2 * hf, "relative_change": change,
                                 "tolerance": tol, "converged": converged}
-        # judged again against the loop's own time constant: growth from rest over a few of them is no divergence
+        # judged again with the steady state, where known: the runs compared above were judged without it (as
+        # the step halving's trust in their final values has always been), the returned record is judged with it
         fine.verdict = judge_record(fine.t, {"y": fine.y, "u": fine.u}, make_signals(fine.t), options.get("period"),
                                     time_constant=self.time_constant(), steady_state=steady_state)
         warn_if_diverging(fine, stacklevel=3)
